@@ -642,7 +642,7 @@ def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
     writer = can.Logger(str(log_path))
     notifier = can.Notifier(recorder, [writer])
     results: dict = {}
-    args = argparse.Namespace(epoch=None)
+    args = argparse.Namespace(epoch=None, time_scale=None)
 
     def node(name, module):
         try:
@@ -679,9 +679,9 @@ def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
 
 
 def _realtime_sets(period_s: float) -> list[str]:
-    if in_uml():
-        return [f"clock.uml_frame_period_s={period_s}"]
-    return [f"plant.frame_period_s={period_s}", f"controller.period_s={period_s}"]
+    """Unscaled real time at this frame period, run to the end whatever it misses: the headroom figure."""
+    return [f"plant.frame_period_s={period_s}", f"controller.period_s={period_s}", "clock.time_scale=1.0",
+            "clock.overrun_policy=continue"]
 
 
 def bench_realtime(cfg: BenchConfig, vcan: bool) -> dict:

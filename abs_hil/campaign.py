@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .faults import FaultParams
+from .calibration import resolve_time_scale
 from .orchestrator import run_rig
 from .runfolder import write_json
 from .scenario import Scenario
@@ -124,14 +125,15 @@ def run_campaign(scn: Scenario, out_dir: Path, only: list[str] | None = None) ->
     scn = dataclasses.replace(scn, controller=dataclasses.replace(scn.controller, type="ablf"),
                               clock=dataclasses.replace(scn.clock, mode="realtime"), faults=())
     period = scn.plant.frame_period_s
-    base_summary, _ = run_rig(scn, _mkdir(out_dir / "00-fault-free"), progress=False)
+    scale = resolve_time_scale(scn, out_dir / "calibration")   # one time scale for every row
+    base_summary, _ = run_rig(scn, _mkdir(out_dir / "00-fault-free"), progress=False, time_scale=scale)
     rows = []
     for i, (name, kind, faults) in enumerate(matrix(period), start=1):
         if only and not any(o in name for o in only):
             continue
         params = tuple(FaultParams(**f) for f in faults)
         run_dir = _mkdir(out_dir / f"{i:02d}-{faults[0]['kind']}")
-        summary, _ = run_rig(dataclasses.replace(scn, faults=params), run_dir, progress=False)
+        summary, _ = run_rig(dataclasses.replace(scn, faults=params), run_dir, progress=False, time_scale=scale)
         row = judge(name, kind, faults, run_dir, summary, base_summary, period)
         rows.append(row)
         print(f"  {'pass' if row['pass'] else 'FAIL'}  {name}: {_cells(row)[2:]}", flush=True)

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
 from .bus import BusError
+from .calibration import CalibrationError
 from .codec import DbcError
 from .params import ScenarioError
 
@@ -18,14 +18,6 @@ def _scenario_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override one value, e.g. --set controller.type=pbm (repeatable)")
     p.add_argument("--out", default=None, help="run folder (default: runs/<timestamp>-<scenario>-<controller>)")
-
-
-def _bus_scenario(scenario, overrides):
-    """The scenario as the bus runs it: inside the UML guest, at the period the guest can hold."""
-    from .scenario import for_uml_realtime, load_scenario
-
-    scn = load_scenario(scenario, overrides)
-    return for_uml_realtime(scn) if os.environ.get("ABS_HIL_IN_UML") == "1" else scn
 
 
 def _sim_into(scn, run_dir: Path) -> tuple[dict, int]:
@@ -56,9 +48,10 @@ def cmd_sim(args: argparse.Namespace) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from .orchestrator import run_rig
     from .runfolder import new_run_dir
+    from .scenario import load_scenario
     from .summary import one_line
 
-    scn = _bus_scenario(args.scenario, args.overrides)
+    scn = load_scenario(args.scenario, args.overrides)
     run_dir = new_run_dir(scn.name, scn.controller.type, args.out)
     summary, code = run_rig(scn, run_dir, progress=not args.quiet)
     print(f"{one_line(summary)}  [{run_dir}]")
@@ -92,10 +85,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
     from .summary import one_line
 
     overrides = list(args.overrides) + (["clock.mode=lockstep"] if args.lockstep else [])
-    load = load_scenario if args.sim else _bus_scenario
-    scenarios = {c: load(args.scenario, overrides + [f"controller.type={c}"]) for c in ("ablf", "pbm")}
+    scenarios = {c: load_scenario(args.scenario, overrides + [f"controller.type={c}"]) for c in ("ablf", "pbm")}
     name = scenarios["ablf"].name
     root = new_run_dir("compare", name, args.out)    # runs/<timestamp>-compare-<scenario>/
+    if not args.sim:   # one time scale for both laws, measured once
+        from .calibration import resolve_time_scale
+        scale = resolve_time_scale(scenarios["ablf"], root / "calibration")
     codes = {}
     for c, scn in scenarios.items():
         run_dir = new_run_dir(name, c, root / c)
@@ -103,7 +98,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             summary, code = _sim_into(scn, run_dir)
         else:
             from .orchestrator import run_rig
-            summary, code = run_rig(scn, run_dir, progress=not args.quiet)
+            summary, code = run_rig(scn, run_dir, progress=not args.quiet, time_scale=scale)
         codes[c] = code
         print(f"{one_line(summary)}  [{run_dir}]", file=sys.stderr)
         if code:
@@ -126,8 +121,9 @@ def cmd_faults(args: argparse.Namespace) -> int:
 
     from .campaign import markdown, run_campaign
     from .runfolder import new_run_dir
+    from .scenario import load_scenario
 
-    scn = _bus_scenario(args.scenario, args.overrides)
+    scn = load_scenario(args.scenario, args.overrides)
     out = new_run_dir(scn.name, "faults", args.out)
     t0 = _time.monotonic()
     result = run_campaign(scn, out, args.only)
@@ -194,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, DbcError, BusError) as exc:
+    except (ScenarioError, DbcError, BusError, CalibrationError) as exc:
         print(f"abs-hil: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,78 +1,198 @@
-"""Node pacing: absolute monotonic deadlines (real time), with lateness and miss statistics."""
+"""The run's clock and node pacing: scaled real time, absolute deadlines, overrun detection.
+
+Simulated time is what every scenario period is written in. In real time the nodes pace on
+`RunClock`: simulated seconds = (CLOCK_MONOTONIC - epoch) * time_scale, so a 1 ms frame period
+at time_scale 0.1 is released every 10 ms of wall time. E2E ages and timeouts are judged on the
+same clock (`RunClock.frame_time_s` turns a frame's kernel receive timestamp into simulated
+time without another clock read, which costs a system call in the UML guest).
+
+`DeadlineClock` releases cycle k at epoch + (phase + k * period) / scale, measures each cycle's
+lateness (wake-up after release) and execution time, and applies the overrun policy: a node
+that stays late for `max_overruns` consecutive cycles, or wakes more than
+`max_lateness_periods` after a release, has not held real time. Under `stop` it raises
+`Overrun`, under `continue` the first such breach is recorded and the run goes on.
+"""
 
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
 
+@dataclass(frozen=True)
+class RunClock:
+    """Simulated time on the wall clock: sim = (monotonic - epoch_s) * time_scale."""
+    epoch_s: float                 # CLOCK_MONOTONIC instant of simulated time 0 (the schedule's origin)
+    time_scale: float = 1.0        # simulated seconds per wall second
+    # CLOCK_REALTIME - CLOCK_MONOTONIC, read once: SocketCAN stamps frames on the real-time clock.
+    realtime_offset_s: float = 0.0
+
+    @classmethod
+    def start(cls, epoch_s: float | None, time_scale: float) -> "RunClock":
+        mono = time.monotonic()
+        return cls(mono if epoch_s is None else epoch_s, time_scale, time.time() - mono)
+
+    def sim_s(self, monotonic_s: float) -> float:
+        return (monotonic_s - self.epoch_s) * self.time_scale
+
+    def now_sim_s(self) -> float:
+        return self.sim_s(time.monotonic())
+
+    def wall_of_sim_s(self, sim_s: float) -> float:
+        """The CLOCK_MONOTONIC instant at which simulated time `sim_s` is due."""
+        return self.epoch_s + sim_s / self.time_scale
+
+    def frame_time_s(self, kernel_timestamp_s: float) -> float:
+        """A received frame's kernel timestamp (CLOCK_REALTIME) in simulated time."""
+        return self.sim_s(kernel_timestamp_s - self.realtime_offset_s)
+
+
+@dataclass(frozen=True)
+class OverrunLimits:
+    policy: str = "stop"               # stop | continue
+    max_overruns: int = 10             # consecutive cycles whose work ended after the next release
+    max_lateness_periods: float = 5.0  # a wake-up later than this many periods after its release
+
+
+class Overrun(Exception):
+    """Real time was not held (policy `stop`); the message says which node, when and by how much."""
+
+
 class LatenessStats:
-    """Lateness samples of one node, kept whole (a landing is ~20k cycles) for exact percentiles."""
+    """Per-cycle lateness and execution time of one node, kept whole (a landing is ~20k cycles).
+
+    Times are wall seconds; `summary` also gives lateness in simulated seconds (x time_scale).
+    """
 
     def __init__(self) -> None:
-        self.samples: list[float] = []
+        self.samples: list[float] = []      # lateness of each wake-up, wall s
+        self.exec_samples: list[float] = []  # wake-up to end of the cycle's work, wall s
         self.misses = 0
-        self.skipped = 0     # cycles a node joined late and never ran (counted as misses too)
+        self.skipped = 0     # cycles a node skipped to catch up (counted as misses too)
+        self.consecutive = 0
+        self.max_consecutive = 0
+        self.breach: dict | None = None     # the first time the limits were exceeded
+        self.time_scale = 1.0
 
     def add(self, lateness_s: float) -> None:
         self.samples.append(lateness_s)
 
+    def miss(self, n: int = 1) -> None:
+        self.misses += n
+        self.consecutive += n
+        self.max_consecutive = max(self.max_consecutive, self.consecutive)
+
     def summary(self) -> dict:
-        if not self.samples:
-            return {"cycles": 0, "skipped_cycles": self.skipped, "deadline_misses": self.misses, "miss_rate": 0.0,
-                    "lateness_p50_s": 0.0, "lateness_p99_s": 0.0, "lateness_max_s": 0.0}
-        a = np.asarray(self.samples)
-        scheduled = a.size + self.skipped
-        return {"cycles": int(a.size), "skipped_cycles": self.skipped, "deadline_misses": self.misses,
-                "miss_rate": self.misses / scheduled,
-                "lateness_p50_s": float(np.percentile(a, 50)), "lateness_p99_s": float(np.percentile(a, 99)),
-                "lateness_max_s": float(a.max())}
+        out = {"cycles": len(self.samples), "skipped_cycles": self.skipped, "deadline_misses": self.misses,
+               "max_consecutive_misses": self.max_consecutive, "time_scale": self.time_scale,
+               "realtime_breach": self.breach}
+        scheduled = len(self.samples) + self.skipped
+        out["miss_rate"] = self.misses / scheduled if scheduled else 0.0
+        for key, samples in (("lateness", self.samples), ("exec", self.exec_samples)):
+            a = np.asarray(samples) if samples else np.zeros(1)
+            p50, p99, mx = float(np.percentile(a, 50)), float(np.percentile(a, 99)), float(a.max())
+            out.update({f"{key}_p50_s": p50, f"{key}_p99_s": p99, f"{key}_max_s": mx})
+            if key == "lateness":
+                s = self.time_scale
+                out.update({"lateness_sim_p50_s": p50 * s, "lateness_sim_p99_s": p99 * s,
+                            "lateness_sim_max_s": mx * s})
+        return out
 
 
 class DeadlineClock:
-    """Releases cycle k at start + k*period on time.monotonic(); never drifts.
+    """Releases cycle k at simulated time phase_s + k * period_s on the run clock; never drifts.
 
     Lateness is how long after its release a cycle woke. A deadline miss is a cycle whose work
     ended after the next release (`end_cycle`). Late cycles are run, not skipped, unless
-    `skip_missed`: the plant's simulated time must keep pace with wall time, while the
-    controller and actuator only need the current cycle.
+    `skip_missed`: the plant's simulated time must keep pace with the clock, while the
+    controller and actuator only need the current cycle (each skipped cycle is a miss).
     """
 
-    def __init__(self, period_s: float, stats: LatenessStats, start_s: float | None = None,
-                 skip_missed: bool = False):
+    def __init__(self, period_s: float, stats: LatenessStats, run: RunClock, phase_s: float = 0.0,
+                 skip_missed: bool = False, limits: OverrunLimits | None = None, node: str = "node",
+                 landing_time: Callable[[], float] | None = None):
         self.period_s = period_s
+        self.wall_period_s = period_s / run.time_scale
         self.stats = stats
+        stats.time_scale = run.time_scale
+        self.run = run
+        self.phase_s = phase_s
         self.skip_missed = skip_missed
-        now = time.monotonic()
-        self.start_s = now if start_s is None else start_s
+        self.limits = limits or OverrunLimits()
+        self.node = node
+        self.landing_time = landing_time    # the landing's simulated time, for the overrun message
+        self._start = run.wall_of_sim_s(phase_s)
+        self._woke = 0.0
+        self._paused = 0.0
         # A grid that began before this node did: join it at its next release.
-        self.k = max(0, math.ceil((now - self.start_s) / period_s))
+        self.k = max(0, math.ceil((time.monotonic() - self._start) / self.wall_period_s))
 
     def release_s(self, k: int) -> float:
-        return self.start_s + k * self.period_s
+        """CLOCK_MONOTONIC instant of cycle k's release."""
+        return self._start + k * self.wall_period_s
+
+    def sim_time_s(self, k: int | None = None) -> float:
+        """Simulated time of cycle k's release (default: the current cycle)."""
+        return self.phase_s + (self.k if k is None else k) * self.period_s
 
     def wait(self) -> float:
-        """Sleep to the next release; returns the lateness of this wake-up."""
+        """Sleep to the next release; returns the lateness of this wake-up (wall s)."""
         release = self.release_s(self.k)
         now = time.monotonic()
-        if self.skip_missed and now >= release + self.period_s:
+        late = now - release
+        if late > self.limits.max_lateness_periods * self.wall_period_s:
+            self._breach(f"woke {late * 1e3:.1f} ms late ({late / self.wall_period_s:.1f} periods, limit "
+                         f"{self.limits.max_lateness_periods:g})", now, late)
+        if self.skip_missed and late >= self.wall_period_s:
             # A node that acts on the latest input gains nothing from replaying missed cycles
             # back to back: it joins the current one, and each skipped cycle counts as a miss.
-            behind = int((now - release) / self.period_s)
+            behind = int(late / self.wall_period_s)
             self.k += behind
-            self.stats.misses += behind
             self.stats.skipped += behind
+            self.stats.miss(behind)
             release = self.release_s(self.k)
         if now < release:
             time.sleep(release - now)
             now = time.monotonic()
         lateness = now - release
+        self._woke = now
+        self._paused = 0.0
         self.stats.add(lateness)
         return lateness
 
+    def pause_until(self, fraction: float) -> None:
+        """Sleep to `fraction` of the current period (the plant's feedback sample); not work time."""
+        pause = self.release_s(self.k) + fraction * self.wall_period_s - time.monotonic()
+        if pause > 0:
+            time.sleep(pause)
+            self._paused += pause
+
     def end_cycle(self) -> None:
         self.k += 1
-        if time.monotonic() > self.release_s(self.k):
-            self.stats.misses += 1
+        now = time.monotonic()
+        self.stats.exec_samples.append(now - self._woke - self._paused)
+        if now > self.release_s(self.k):
+            self.stats.miss()
+            if self.stats.consecutive >= self.limits.max_overruns:
+                late = now - self.release_s(self.k)
+                self._breach(f"missed {self.stats.consecutive} deadlines in a row (limit "
+                             f"{self.limits.max_overruns}; now {late * 1e3:.1f} ms behind)", now, late)
+        else:
+            self.stats.consecutive = 0
+
+    def _breach(self, what: str, now: float, late_s: float) -> None:
+        if self.stats.breach is not None:
+            return
+        sim = self.landing_time() if self.landing_time else self.sim_time_s()
+        wall = now - self.run.epoch_s
+        self.stats.breach = {"node": self.node, "sim_time_s": sim, "wall_time_s": wall, "lateness_s": late_s,
+                             "lateness_periods": late_s / self.wall_period_s, "what": what}
+        if self.limits.policy == "stop":
+            raise Overrun(f"real time not held: {self.node} node {what} at t_sim {sim:.3f} s, {wall:.1f} s of "
+                          f"wall time into the run (time scale {self.run.time_scale:g}, period "
+                          f"{self.wall_period_s * 1e3:.2f} ms of wall time); lower clock.time_scale, or "
+                          f"leave it at auto on an otherwise idle machine")

@@ -53,10 +53,15 @@ class FaultParams:
 
 
 class DelayLine:
-    """Delivers messages to `out` after their delay, on a thread of its own, in due-time order."""
+    """Delivers messages to `out` after their delay, on a thread of its own, in due-time order.
 
-    def __init__(self, out: Callable[[can.Message], None]):
+    Delays are simulated time, paced on the run's scaled clock (wall delay = delay / time_scale);
+    a delayed frame's timestamp moves on by its delay, so that E2E ages see it.
+    """
+
+    def __init__(self, out: Callable[[can.Message], None], time_scale: float = 1.0):
         self.out = out
+        self.time_scale = time_scale
         self.heap: list = []
         self.order = itertools.count()
         self.cond = threading.Condition()
@@ -65,8 +70,11 @@ class DelayLine:
         self.thread.start()
 
     def push(self, msg: can.Message, delay_s: float) -> None:
+        wall = delay_s / self.time_scale
+        late = _copy(msg)
+        late.timestamp = msg.timestamp + wall
         with self.cond:
-            heapq.heappush(self.heap, (time.monotonic() + delay_s, next(self.order), msg))
+            heapq.heappush(self.heap, (time.monotonic() + wall, next(self.order), late))
             self.cond.notify()
 
     def _run(self) -> None:
@@ -89,7 +97,7 @@ class FaultPath:
     """One path (rx or tx) of one node with its faults; `__call__(msg)` -> the frames that pass now."""
 
     def __init__(self, faults: Iterable[FaultParams], codec, clock: Callable[[], float],
-                 deliver_later: Callable[[can.Message], None] | None = None):
+                 deliver_later: Callable[[can.Message], None] | None = None, time_scale: float = 1.0):
         self.faults = list(faults)
         self.codec = codec
         self.clock = clock                     # the node's simulated time
@@ -97,7 +105,7 @@ class FaultPath:
         self.seen = {id(f): 0 for f in self.faults}
         self.held: dict[int, can.Message] = {}  # reorder: the frame waiting to be swapped
         self.injected = 0
-        self.delay_line = DelayLine(deliver_later) if deliver_later and any(
+        self.delay_line = DelayLine(deliver_later, time_scale) if deliver_later and any(
             f.kind in ("delay", "jitter") for f in self.faults) else None
 
     def _hits(self, f: FaultParams, msg: can.Message, t: float) -> bool:
@@ -172,10 +180,10 @@ def _copy(m: can.Message, data: bytes | bytearray | None = None) -> can.Message:
                        timestamp=m.timestamp, channel=m.channel)
 
 
-def fault_paths(faults: Iterable[FaultParams], node: str, codec, clock, deliver, send):
+def fault_paths(faults: Iterable[FaultParams], node: str, codec, clock, deliver, send, time_scale: float = 1.0):
     """(rx_path, tx_path) for `node`: FaultPath objects, or None where it has no fault."""
     mine = [f for f in faults if f.node == node and f.kind in PATH_KINDS]
     rx = [f for f in mine if f.path == "rx"]
     tx = [f for f in mine if f.path == "tx"]
-    return (FaultPath(rx, codec, clock, deliver) if rx else None,
-            FaultPath(tx, codec, clock, send) if tx else None)
+    return (FaultPath(rx, codec, clock, deliver, time_scale) if rx else None,
+            FaultPath(tx, codec, clock, send, time_scale) if tx else None)

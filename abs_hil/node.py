@@ -2,6 +2,8 @@
 
 `NodeLink` decodes and E2E-checks every consumed frame on python-can's Notifier thread and
 keeps, per message, the latest accepted frame and (lock-step) a queue of accepted frames.
+E2E ages and timeouts are judged on the run's own clock (simulated seconds): in real time the
+scaled clock of abs_hil/clock.py, in lock-step the node's own cycle time (`now_s`).
 Sending goes through the DBC encoders. Both paths pass through the scenario's faults for this
 node (`rx_faults`, `tx_faults`, abs_hil/faults.py), between the bus and the node's logic.
 """
@@ -22,7 +24,7 @@ from typing import Callable, Iterable, Mapping
 import can
 
 from .bus import BusError, open_bus
-from .clock import DeadlineClock, LatenessStats
+from .clock import DeadlineClock, LatenessStats, Overrun, OverrunLimits, RunClock
 from .codec import Codec, DbcError, Frame
 from .e2e import E2EReceiver, accepted
 from .faults import fault_paths
@@ -51,8 +53,11 @@ class _Listener(can.Listener):
 
 class NodeLink:
     def __init__(self, node: str, scn: Scenario, codec: Codec, consumes: Iterable[str],
-                 bus: can.BusABC | None = None):
+                 bus: can.BusABC | None = None, run_clock: RunClock | None = None):
         self.node = node
+        # Real time: simulated time on the scaled wall clock. Lock-step: the loop sets now_s.
+        self.run = run_clock or RunClock.start(None, 1.0)
+        self.now_s = 0.0          # the run's time (simulated s) of this node's current cycle
         self.scn = scn
         self.codec = codec
         self.consumes = tuple(consumes)
@@ -72,15 +77,14 @@ class NodeLink:
         self.sent: Counter = Counter()
         self.received: Counter = Counter()
         self.accepted: Counter = Counter()
-        self._seen: dict[str, int] = {}
-        self._stale: dict[str, int] = {}
+        self._armed_s: dict[str, float] = {}   # first `stale` query: its reference before any frame
         self.unknown_frames = 0
         self.send_errors = 0
         self.bus_error: Exception | None = None
         self.lateness = LatenessStats()
         self._lock = threading.Lock()
         self.rx_faults, self.tx_faults = fault_paths(scn.faults, node, codec, lambda: self.sim_time_s,
-                                                     self.deliver, self._send_raw)
+                                                     self.deliver, self._send_raw, self.run.time_scale)
         self.notifier = can.Notifier(self.bus, [_Listener(self)], timeout=0.1)
 
     # -- receive (Notifier thread) -------------------------------------------------------------
@@ -89,9 +93,10 @@ class NodeLink:
         if frame is None or frame.name not in self.receivers:
             self.unknown_frames += 1
             return
-        # E2E ages run on the frames' receive timestamps (the kernel's, free with each frame:
-        # a clock read costs a system call, ~80 us in the UML guest) against time.time().
-        now = msg.timestamp or time.time()
+        # E2E ages run on the run's clock. Real time: the frame's kernel receive timestamp in
+        # simulated time (free with each frame: a clock read costs a system call, ~80 us in the
+        # UML guest). Lock-step: the node's current cycle.
+        now = self.now_s if self.lockstep else self.run.frame_time_s(msg.timestamp or time.time())
         with self._lock:
             self.received[frame.name] += 1
             state = self.receivers[frame.name].check(frame, now)
@@ -106,22 +111,21 @@ class NodeLink:
                 self.first_arrival_s[frame.name] = time.monotonic()   # on the schedule's clock
                 self.arrived[frame.name].set()
 
-    def stale_cycles(self, name: str) -> int:
-        """This node's cycles in a row without a new accepted `name` frame, counting this one.
+    def stale(self, name: str, cycles: float) -> bool:
+        """No accepted `name` frame for more than `cycles` of this node's frame periods, at now_s.
 
-        Counted in the node's own cycles, not in seconds, so that a stall of this process
-        (frames waiting in its socket) is not taken for a silent sender; call once per cycle.
+        Judged at the cycle's scheduled time on the run's clock, so a late wake-up of this node
+        (frames waiting in its socket) is not taken for a silent sender: lateness is the overrun
+        policy's business (abs_hil/clock.py).
         """
-        n = self.accepted[name]
-        if n != self._seen.get(name):
-            self._seen[name], self._stale[name] = n, 0
-        else:
-            self._stale[name] = self._stale.get(name, 0) + 1
-        return self._stale[name]
+        last = self.receivers[name].last_accepted_s
+        reference = self._armed_s.setdefault(name, self.now_s) if last is None else last
+        return self.now_s - reference > cycles * self.scn.plant.frame_period_s
 
     def timed_out(self, name: str) -> bool:
+        """The E2E timeout of `name` at now_s (counted once per episode, for the status frame)."""
         with self._lock:
-            return self.receivers[name].timed_out(time.time())
+            return self.receivers[name].timed_out(self.now_s)
 
     def wait_frame(self, name: str, timeout_s: float) -> Frame | None:
         try:
@@ -132,18 +136,20 @@ class NodeLink:
     # -- send ------------------------------------------------------------------------------------
     def send(self, name: str, signals: Mapping[str, float]) -> None:
         msg = self.codec.encoder(name).encode(signals)
-        self.sent[name] += 1
         if self.tx_faults is None:
-            self._send_raw(msg)
+            self._send_raw(msg, name)
         else:
             for m in self.tx_faults(msg):
-                self._send_raw(m)
+                self._send_raw(m, name)
 
-    def _send_raw(self, msg: can.Message) -> None:
+    def _send_raw(self, msg: can.Message, name: str | None = None) -> None:
         try:
             self.bus.send(msg, timeout=0.05)
         except can.CanError:
             self.send_errors += 1   # a full queue drops this frame; counted, not fatal
+            return
+        # Frames that went out on the bus, by message: the recorder's log is checked against them.
+        self.sent[name or self.codec.name_of(msg.arbitration_id)] += 1
 
     def send_status(self, message: str, node_state: int) -> None:
         self.send(message, {
@@ -194,6 +200,9 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
     parser.add_argument("--epoch", type=float, default=None,
                         help="real time: the shared schedule's origin on CLOCK_MONOTONIC (the orchestrator "
                              "gives every node the same one, so their cycles keep fixed phases)")
+    parser.add_argument("--time-scale", type=float, default=None,
+                        help="real time: simulated seconds per wall second, as the orchestrator resolved it "
+                             "(default: the scenario's clock.time_scale, 1.0 where that is auto)")
     args = parser.parse_args(argv)
 
     def on_signal(signum, _frame):
@@ -211,7 +220,7 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
         return 2
     except NodeFailure as exc:
         print(f"{node}_node: error: {exc}", file=sys.stderr)
-        stats, code = getattr(exc, "stats", None), 3
+        stats, code = exc.stats, exc.exit_code
     if args.stats and stats is not None:
         Path(args.stats).write_text(json.dumps(stats, indent=2) + "\n")
     return code
@@ -219,10 +228,16 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
 
 class NodeFailure(Exception):
     """A node cannot go on (a peer never came up, a lock-step frame never arrived)."""
+    exit_code = 3
 
     def __init__(self, message: str, stats: dict | None = None):
         super().__init__(message)
         self.stats = stats
+
+
+class RealtimeNotHeld(NodeFailure):
+    """The overrun policy `stop` ended the node: it did not keep its real-time schedule."""
+    exit_code = 4
 
 
 def landing_over(link: NodeLink) -> bool:
@@ -252,25 +267,31 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
     lockstep = scn.clock.mode == "lockstep"
     clock = None
     if not lockstep:
-        # Time-triggered schedule on the plant's grid (epoch + k*period): this node's cycle is
-        # released `hops` response offsets after the plant's, so the chain plant -> controller ->
-        # actuator -> plant closes within one period, as in lock-step (the plant samples the
-        # feedback late in its cycle).
+        # Time-triggered schedule on the plant's grid (epoch + k*period, scaled): this node's
+        # cycle is released `hops` response offsets after the plant's, so the chain plant ->
+        # controller -> actuator -> plant closes within one period, as in lock-step (the plant
+        # samples the feedback late in its cycle).
         offset = scn.clock.response_offset * period_s
+        phase = hops * offset
         if epoch_s is None:   # started by hand: infer the plant's grid from the first input frame
-            epoch_s = link.first_arrival_s.get(input_name, time.monotonic()) - (hops - 1) * offset
-        clock = DeadlineClock(period_s, link.lateness, start_s=epoch_s + hops * offset, skip_missed=True)
+            phase = link.run.sim_s(link.first_arrival_s.get(input_name, time.monotonic())) + offset
+        clock = DeadlineClock(period_s, link.lateness, link.run, phase_s=phase, skip_missed=True,
+                              limits=overrun_limits(scn), node=link.node, landing_time=lambda: link.sim_time_s)
     k = 0
+    waiting_since = time.monotonic()
     while not landing_over(link):
         if lockstep:
+            link.now_s = k * period_s
             frame = link.wait_frame(input_name, 0.05)
             if frame is None:
-                if time.time() - (link.receivers[input_name].last_accepted_s or 0) > scn.clock.frame_timeout_s:
+                if time.monotonic() - waiting_since > scn.clock.frame_timeout_s:
                     raise NodeFailure(f"lock-step: no {input_name} frame within {scn.clock.frame_timeout_s} s",
                                       link.stats(exit_reason="peer lost"))
                 continue
+            waiting_since = time.monotonic()
         else:
             clock.wait()
+            link.now_s = clock.sim_time_s()
             frame = link.latest.get(input_name)
         on_cycle(frame, k)
         if k % STATUS_EVERY_CYCLES == 0:
@@ -287,6 +308,23 @@ def serve(link: NodeLink, *args, **kwargs) -> dict:
         reason = respond(link, *args, **kwargs)
     except Stop:
         reason = "signal"
+    except Overrun as exc:
+        link.close()
+        raise RealtimeNotHeld(str(exc), link.stats(exit_reason="overrun")) from None
     finally:
         link.close()
     return link.stats(exit_reason=reason)
+
+
+def overrun_limits(scn: Scenario) -> OverrunLimits:
+    c = scn.clock
+    return OverrunLimits(c.overrun_policy, c.max_overruns, c.max_lateness_periods)
+
+
+def run_clock(scn: Scenario, args: argparse.Namespace) -> RunClock:
+    """The node's run clock: the orchestrator's epoch and resolved time scale, or (started by
+    hand) a clock from now at the scenario's scale (1.0 where the scenario says auto)."""
+    scale = args.time_scale
+    if scale is None:
+        scale = scn.clock.time_scale if isinstance(scn.clock.time_scale, float) else 1.0
+    return RunClock.start(args.epoch, scale)

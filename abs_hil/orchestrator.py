@@ -19,9 +19,11 @@ import can
 import yaml
 
 from .bus import open_bus
+from .calibration import TimeScale, realtime_verdict, resolve_time_scale
 from .busload import measured_load
 from .buslog import read_log
 from .codec import Codec
+from .node import RealtimeNotHeld
 from .runfolder import write_json
 from .scenario import Scenario
 from .sim import write_trace_csv
@@ -77,8 +79,9 @@ class Progress(can.Listener):
 class SimClock(can.Listener):
     """The plant's simulated time as the bus shows it (PLANT_SimTime), for timing bus faults."""
 
-    def __init__(self, codec: Codec, realtime: bool):
+    def __init__(self, codec: Codec, realtime: bool, time_scale: float = 1.0):
         self.codec, self.frame_id, self.realtime = codec, codec.frame_id("PLANT_SimTime"), realtime
+        self.time_scale = time_scale
         self.t, self.at = 0.0, time.monotonic()
 
     def on_message_received(self, msg: can.Message) -> None:
@@ -88,10 +91,10 @@ class SimClock(can.Listener):
                 self.t, self.at = f.signals["SIM_TIME"], time.monotonic()
 
     def now(self) -> float:
-        """In real time, simulated time runs with the wall clock between the 10 ms frames."""
+        """In real time, simulated time runs with the scaled wall clock between the 10 ms frames."""
         if not self.realtime or self.t == 0.0:
             return self.t
-        return self.t + min(time.monotonic() - self.at, 0.05)
+        return self.t + min((time.monotonic() - self.at) * self.time_scale, 0.05)
 
 
 class BusFaults:
@@ -141,9 +144,9 @@ class _Interrupted(Exception):
     pass
 
 
-def _node_cmd(node: str, scenario_path: Path, run_dir: Path, epoch_s: float) -> list[str]:
+def _node_cmd(node: str, scenario_path: Path, run_dir: Path, epoch_s: float, time_scale: float) -> list[str]:
     return [sys.executable, "-m", f"{node}_node", str(scenario_path), "--stats", str(run_dir / f"{node}_stats.json"),
-            "--epoch", repr(epoch_s)]
+            "--epoch", repr(epoch_s), "--time-scale", repr(time_scale)]
 
 
 def _stop(procs: dict[str, subprocess.Popen]) -> None:
@@ -160,8 +163,17 @@ def _stop(procs: dict[str, subprocess.Popen]) -> None:
             p.wait(timeout=GRACE_S)
 
 
-def run_rig(scn: Scenario, run_dir: Path, progress: bool = True) -> tuple[dict, int]:
-    """Land over the bus; returns (summary, exit code). Always leaves a decodable log and a summary."""
+def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
+            time_scale: TimeScale | None = None) -> tuple[dict, int]:
+    """Land over the bus; returns (summary, exit code). Always leaves a decodable log and a summary.
+
+    In real time the nodes pace at `time_scale` (simulated s per wall s): the scenario's number,
+    or, for `clock.time_scale: auto`, what `calibrate` measures first (pass it in to reuse one).
+    """
+    realtime = scn.clock.mode == "realtime"
+    if time_scale is None:
+        time_scale = resolve_time_scale(scn, run_dir / "calibration")
+    scale = time_scale.value if realtime else 1.0
     codec = Codec.load(scn.can.dbc_path or None)
     scenario_path = run_dir / "scenario.yaml"
     scenario_path.write_text(yaml.safe_dump(scn.as_dict(), sort_keys=False))
@@ -173,7 +185,7 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True) -> tuple[dict, 
     prog = Progress(codec, scn) if progress else None
     if prog:
         listeners.append(prog)
-    sim_clock = SimClock(codec, scn.clock.mode == "realtime")
+    sim_clock = SimClock(codec, realtime, scale)
     listeners.append(sim_clock)
     notifier = can.Notifier(bus, listeners, timeout=0.1)
 
@@ -184,14 +196,14 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True) -> tuple[dict, 
     procs: dict[str, subprocess.Popen] = {}
     reason, code = "stopped", 0
     wall0 = time.monotonic()
-    budget_s = scn.clock.startup_timeout_s + 5 * scn.plant.max_time_s + 60
+    budget_s = scn.clock.startup_timeout_s + 5 * scn.plant.max_time_s / scale + 60
     epoch = time.monotonic()   # one schedule origin for all nodes (CLOCK_MONOTONIC is shared)
     starts: dict[str, int] = {}
 
     def start_node(node: str, restart: bool = False) -> subprocess.Popen:
         starts[node] = starts.get(node, 0) + 1
         tag = f"{node}-restart{starts[node] - 1}" if restart else node
-        cmd = _node_cmd(node, scenario_path, run_dir, epoch)
+        cmd = _node_cmd(node, scenario_path, run_dir, epoch, scale)
         cmd[cmd.index("--stats") + 1] = str(run_dir / f"{tag}_stats.json")
         return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=open(run_dir / f"{tag}.out", "w"),
                                 stderr=subprocess.STDOUT)
@@ -212,7 +224,10 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True) -> tuple[dict, 
             if failed:
                 n, rc = failed[0]
                 last = _last_line(run_dir / f"{n}.out")
-                reason, code = f"{n} node died (exit code {rc}){': ' + last if last else ''}", 3
+                if rc == RealtimeNotHeld.exit_code and last:
+                    reason, code = last.split("error: ", 1)[-1], 5     # the node's own line says it all
+                else:
+                    reason, code = f"{n} node died (exit code {rc}){': ' + last if last else ''}", 3
                 break
             if time.monotonic() - wall0 > budget_s:
                 reason, code = f"run exceeded {budget_s:.0f} s of wall time", 4
@@ -239,9 +254,9 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True) -> tuple[dict, 
         if prog:
             prog.show(end="\n" if prog.tty else "")
     wall_s = time.monotonic() - wall0
-    summary = bus_summary(scn, codec, run_dir, log_path, reason, wall_s, bus_faults.log)
+    summary = bus_summary(scn, codec, run_dir, log_path, reason, wall_s, bus_faults.log, time_scale)
     if code == 0 and not summary["stopped"]:
-        code = 1
+        code = 6 if summary["recorder_lost_frames"] else 1
     return summary, code
 
 
@@ -272,21 +287,34 @@ def _last_line(path: Path) -> str:
 
 
 def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reason: str, wall_s: float,
-                bus_faults: list | None = None) -> dict:
+                bus_faults: list | None = None, time_scale: TimeScale | None = None) -> dict:
     log = read_log(log_path, codec, scn)
+    nodes = {path.name[:-len("_stats.json")]: json.loads(path.read_text())
+             for path in sorted(run_dir.glob("*_stats.json"))}
+    # The recorder is checked against what the nodes put on the bus (their own counts).
+    sent: dict[str, int] = {}
+    for st in nodes.values():
+        for name, n in st.get("frames_sent", {}).items():
+            sent[name] = sent.get(name, 0) + n
+    lost = {name: n - log.frames[name] for name, n in sent.items() if n > log.frames[name]}
     if reason == "stopped" and not log.stopped:
         reason = f"plant ended in state {log.end_state}"
+    if reason == "stopped" and lost:
+        reason = (f"the recorder lost {sum(lost.values())} of {sum(sent.values())} frames the nodes sent "
+                  f"({', '.join(f'{k} {v}' for k, v in sorted(lost.items()))}); the log is incomplete")
     summary = summarize(log.trace, scn, stopped=log.stopped and reason == "stopped", source="bus", reason=reason)
     duration = log.last_timestamp - log.first_timestamp
     stats = {"nodes": {}, "bus": measured_load(log.dlcs, duration, scn.can.bitrate_bps)}
     stats["bus"].update({"frames_by_message": dict(log.frames), "crc_errors": dict(log.crc_errors),
                          "counter_errors": dict(log.counter_errors), "unknown_frames": log.unknown_frames,
                          "duration_s": duration})
-    for path in sorted(run_dir.glob("*_stats.json")):
-        stats["nodes"][path.name[:-len("_stats.json")]] = json.loads(path.read_text())
+    stats["nodes"] = nodes
     summary_events = [{"time_s": t, "what": what} for t, what in log.events]
     stats["wall_time_s"] = wall_s
     summary["clock"] = scn.clock.mode
+    summary.update(realtime_verdict(scn, nodes, time_scale))
+    summary["recorder_lost_frames"] = sum(lost.values())
+    summary["log_counter_breaks"] = sum(log.counter_errors.values())
     summary["wall_time_s"] = wall_s
     summary["bus_load_share"] = stats["bus"]["share"]
     summary["events"] = summary_events

@@ -9,7 +9,6 @@ takes any overrides on top, to study model mismatch.
 from __future__ import annotations
 
 import copy
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -46,15 +45,33 @@ class CanParams:
 
 @dataclass(frozen=True)
 class ClockParams:
+    """How the nodes keep time. Every period in a scenario is simulated time; in real time the
+    nodes pace on a scaled clock (simulated seconds per wall second = time_scale)."""
     mode: str = param("realtime", choices=("realtime", "lockstep"), doc="node pacing")
-    frame_timeout_s: float = param(2.0, gt=0, doc="lock-step: longest wait for a frame before giving up")
-    startup_timeout_s: float = param(15.0, gt=0, doc="longest wait for the other nodes to come up")
+    time_scale: float | str = param("auto", doc="real time: simulated seconds per wall second (1.0 = real "
+                                    "time); auto measures what this machine and bus hold before the landing")
+    overrun_policy: str = param("stop", choices=("stop", "continue"), doc="real time: on an overrun, end the run "
+                                "(non-zero exit, summary incomplete) or go on and say that real time was not held")
+    max_overruns: int = param(10, ge=1, doc="real time: consecutive deadline misses of one node that count as an "
+                              "overrun")
+    max_lateness_periods: float = param(5.0, gt=0, doc="real time: a node waking later than this many periods "
+                                        "after a release is an overrun")
+    calibration_utilisation: float = param(0.4, gt=0, le=1, doc="time_scale auto: the share of each wall period "
+                                           "that one measured node cycle of the whole rig may take")
+    calibration_cycles: int = param(300, ge=50, doc="time_scale auto: lock-step cycles measured before the landing")
+    frame_timeout_s: float = param(2.0, gt=0, doc="lock-step: longest wait (wall) for a frame before giving up")
+    startup_timeout_s: float = param(15.0, gt=0, doc="longest wait (wall) for the other nodes to come up")
     response_offset: float = param(0.25, gt=0, lt=0.5, doc="real time: controller and actuator cycles start "
                                    "this fraction of a period after their input's first frame")
     feedback_sample: float = param(0.85, gt=0.5, lt=1, doc="real time: the plant reads the torque feedback "
                                    "this fraction of a period after sending its speeds, then integrates")
-    uml_frame_period_s: float = param(5e-3, ge=0, doc="real time inside the UML guest (one slow CPU): "
-                                      "frame and control period used there; 0 = keep plant.frame_period_s")
+
+    def check(self, path: str) -> None:
+        if isinstance(self.time_scale, str):
+            if self.time_scale != "auto":
+                raise ScenarioError(f"{path}.time_scale: {self.time_scale!r} is neither a number nor auto")
+        elif not 0 < self.time_scale <= 10:
+            raise ScenarioError(f"{path}.time_scale: {self.time_scale!r} is out of range (must be > 0 and <= 10)")
 
 
 @dataclass(frozen=True)
@@ -187,18 +204,3 @@ def load_scenario(scenario: str | Path | None = None, overrides: Iterable[str] =
     data = read_yaml(path)
     data.setdefault("name", path.stem)
     return from_mapping(data, overrides)
-
-
-def for_uml_realtime(scn: Scenario) -> Scenario:
-    """The scenario as run in real time inside the UML guest: a frame period it can hold.
-
-    The guest has one CPU on which every system call costs tens of microseconds, so 1 ms
-    cycles of three nodes and a recorder cannot be held there (README, "Real time in UML").
-    """
-    period = scn.clock.uml_frame_period_s
-    if scn.clock.mode != "realtime" or period <= scn.plant.frame_period_s:
-        return scn
-    plant = dataclasses.replace(scn.plant, frame_period_s=period)
-    plant.check("plant")
-    controller = dataclasses.replace(scn.controller, period_s=max(period, scn.controller.period_s))
-    return dataclasses.replace(scn, plant=plant, controller=controller)

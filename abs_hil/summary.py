@@ -50,6 +50,9 @@ def summarize(trace: Mapping[str, np.ndarray], scn: Scenario, *, stopped: bool, 
         "k_c": k_c,
         "time_in_region_s": region_times_s(t, slip, lam, k_c),
         "peak_torque_nm": float(np.max(trace["torque_nm"])) if "torque_nm" in trace and len(t) else 0.0,
+        # Real time: held or not, and at which scale (null where the run is not paced on a clock).
+        "realtime_held": None,
+        "time_scale": None,
         "scenario": scn.as_dict(),
     }
     if "mu" in trace and after.any():
@@ -60,6 +63,14 @@ def summarize(trace: Mapping[str, np.ndarray], scn: Scenario, *, stopped: bool, 
 def one_line(summary: Mapping) -> str:
     r = summary["time_in_region_s"]
     state = "stopped" if summary["stopped"] else f"INCOMPLETE ({summary['reason']})"
-    return (f"{summary['controller']}/{summary['actuator']}: {state} in {summary['stop_time_s']:.2f} s over "
+    line = (f"{summary['controller']}/{summary['actuator']}: {state} in {summary['stop_time_s']:.2f} s over "
             f"{summary['stop_distance_m']:.1f} m; max slip after 1 s {summary['max_slip_after_1s']:.4f} "
             f"(k_c {summary['k_c']:.3f}); deep slip {r['deep']:.3f} s")
+    if summary.get("time_scale") is not None:
+        held = summary.get("realtime_held")
+        line += f"; real time {'held' if held else 'NOT HELD'} at time scale {summary['time_scale']:g}"
+        if not held and summary.get("realtime_breach"):
+            b = summary["realtime_breach"]
+            misses = {n: o.get("deadline_misses") for n, o in summary.get("overruns", {}).items()}
+            line += f" ({b['node']} {b['what']} at t_sim {b['sim_time_s']:.3f} s; deadline misses {misses})"
+    return line

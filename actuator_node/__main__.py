@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from abs_hil.node import NODE_STATE, NodeLink, node_main, serve
+from abs_hil.node import NODE_STATE, NodeLink, node_main, run_clock, serve
 
 from .model import STATUS_REF_TIMEOUT_SAFE_RAMP, make_actuator
 
@@ -12,7 +12,7 @@ CONSUMES = ("CONTROLLER_TorqueRef", "PLANT_SimTime")
 
 
 def run(scn, codec, args) -> dict:
-    link = NodeLink("actuator", scn, codec, CONSUMES)
+    link = NodeLink("actuator", scn, codec, CONSUMES, run_clock=run_clock(scn, args))
     actuator = make_actuator(scn.actuator, scn.plant.frame_period_s)
 
     p = scn.actuator
@@ -21,7 +21,7 @@ def run(scn, codec, args) -> dict:
 
     def on_cycle(frame, k: int) -> None:
         link.timed_out("CONTROLLER_TorqueRef")          # E2E timeout count, for the status frame
-        if not link.lockstep and link.stale_cycles("CONTROLLER_TorqueRef") >= scn.e2e.timeout_cycles:
+        if not link.lockstep and link.stale("CONTROLLER_TorqueRef", scn.e2e.timeout_cycles):
             # Fail-safe: the reference stopped coming; ramp from the last one to the safe torque.
             last, state["safe"] = state["ref"], True
             state["safe_cycles"] += 1

@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 from collections import Counter
 
-from abs_hil.node import NODE_STATE, NodeLink, node_main, serve
+from abs_hil.node import NODE_STATE, NodeLink, node_main, run_clock, serve
 
 from .law import make_controller
 from .modes import Mode, Status
@@ -18,7 +18,7 @@ CONSUMES = ("PLANT_Speeds", "PLANT_SimTime")
 
 
 def run(scn, codec, args) -> dict:
-    link = NodeLink("controller", scn, codec, CONSUMES)
+    link = NodeLink("controller", scn, codec, CONSUMES, run_clock=run_clock(scn, args))
     law = make_controller(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s)
     every = round(scn.controller.period_s / scn.plant.frame_period_s)
     held = {"TORQUE_REF": 0.0, "MODE": Mode.OFF, "STATUS": 0}
@@ -28,9 +28,8 @@ def run(scn, codec, args) -> dict:
     def on_cycle(frame, k: int) -> None:
         # E2E counts the timeout (for the status frame); the law bridges a short gap.
         link.timed_out("PLANT_Speeds")
-        stale = link.stale_cycles("PLANT_Speeds")
         if frame is not None and k % every == 0:
-            timed_out = not link.lockstep and stale >= speed_timeout_cycles
+            timed_out = not link.lockstep and link.stale("PLANT_Speeds", speed_timeout_cycles)
             out = law.step(frame.signals["AIRCRAFT_SPEED"], frame.signals["WHEEL_SPEED"], timed_out)
             held.update(TORQUE_REF=out.torque_ref_nm, MODE=out.mode, STATUS=out.status)
             modes[Mode(out.mode).name] += 1

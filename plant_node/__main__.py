@@ -10,9 +10,10 @@ from __future__ import annotations
 import sys
 import time
 
-from abs_hil.clock import DeadlineClock
+from abs_hil.clock import DeadlineClock, Overrun
 from abs_hil.landing import LandingState, Region, region_of
-from abs_hil.node import NODE_STATE, STATUS_EVERY_CYCLES, NodeFailure, NodeLink, Stop, node_main
+from abs_hil.node import (NODE_STATE, STATUS_EVERY_CYCLES, NodeFailure, NodeLink, RealtimeNotHeld, Stop, node_main,
+                          overrun_limits, run_clock)
 from abs_hil.sim import make_plant
 
 CONSUMES = ("ACTUATOR_Feedback", "CONTROLLER_Status", "ACTUATOR_Status")
@@ -31,13 +32,14 @@ def wait_for_peers(link: NodeLink, timeout_s: float) -> None:
 
 
 def run(scn, codec, args) -> dict:
-    link = NodeLink("plant", scn, codec, CONSUMES)
+    link = NodeLink("plant", scn, codec, CONSUMES, run_clock=run_clock(scn, args))
     plant = make_plant(scn)
     lam, k_c = scn.tire.lambda_star, scn.deep_slip_threshold
     steps, lockstep = scn.plant.steps_per_frame, scn.clock.mode == "lockstep"
     torque, reason, k = 0.0, "stopped", 0
     holding = False    # actuator feedback timed out: the last torque is held and reported
     hold_cycles = 0
+    wall0 = time.monotonic()
 
     def send_diag(out, stopped: bool = False) -> None:
         region = Region.STOPPED if stopped else region_of(out.slip, lam, k_c)
@@ -46,7 +48,10 @@ def run(scn, codec, args) -> dict:
 
     try:
         wait_for_peers(link, scn.clock.startup_timeout_s)
-        clock = DeadlineClock(scn.plant.frame_period_s, link.lateness, start_s=args.epoch)
+        clock = DeadlineClock(scn.plant.frame_period_s, link.lateness, link.run, limits=overrun_limits(scn),
+                              node="plant", landing_time=lambda: link.sim_time_s)
+        period = scn.plant.frame_period_s
+        wall0 = time.monotonic()
         while True:
             out = plant.outputs()
             link.sim_time_s = out.time_s
@@ -71,6 +76,7 @@ def run(scn, codec, args) -> dict:
             if k % STATUS_EVERY_CYCLES == 0:
                 link.send_status("PLANT_Status", NODE_STATE["RUN"])
             if lockstep:
+                link.now_s = k * period
                 fb = link.wait_frame("ACTUATOR_Feedback", scn.clock.frame_timeout_s)
                 if fb is None:
                     raise NodeFailure(f"lock-step: no ACTUATOR_Feedback for cycle {k} within "
@@ -79,15 +85,13 @@ def run(scn, codec, args) -> dict:
             else:
                 # Sample the feedback late in the cycle: the answer to this cycle's speeds has
                 # arrived by then, and integrating t_k -> t_k+1 still ends before the next release.
-                sample = clock.release_s(clock.k) + scn.clock.feedback_sample * clock.period_s
-                pause = sample - time.monotonic()
-                if pause > 0:
-                    time.sleep(pause)
+                clock.pause_until(scn.clock.feedback_sample)
+                link.now_s = clock.sim_time_s() + scn.clock.feedback_sample * period
                 fb = link.latest.get("ACTUATOR_Feedback")
                 if fb is not None:
                     torque = fb.signals["TORQUE_MEAS"]   # held when feedback stops coming
                 link.timed_out("ACTUATOR_Feedback")          # E2E timeout count, for the status frame
-                holding = link.stale_cycles("ACTUATOR_Feedback") >= scn.e2e.timeout_cycles
+                holding = link.stale("ACTUATOR_Feedback", scn.e2e.timeout_cycles)
                 hold_cycles += holding
             plant.advance(torque, steps)
             if not lockstep:
@@ -95,11 +99,19 @@ def run(scn, codec, args) -> dict:
             k += 1
     except Stop:
         reason = "signal"
+    except Overrun as exc:
+        reason = "overrun"
+        overrun = str(exc)
     finally:
         link.close()
     out = plant.outputs()
-    return link.stats(exit_reason=reason, sim_time_s=out.time_s, stop_distance_m=out.distance_m,
-                      feedback_hold_cycles=hold_cycles)
+    # Wall time of the braking cycles: lock-step's figure is what `clock.time_scale: auto` measures.
+    stats = link.stats(exit_reason=reason, sim_time_s=out.time_s, stop_distance_m=out.distance_m,
+                       feedback_hold_cycles=hold_cycles, braking_cycles=k,
+                       braking_wall_s=time.monotonic() - wall0 if k else 0.0)
+    if reason == "overrun":
+        raise RealtimeNotHeld(overrun, stats)
+    return stats
 
 
 def main(argv=None) -> int:

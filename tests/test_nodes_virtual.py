@@ -21,7 +21,7 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
             "can.interface=virtual", "can.channel=abs-hil-test"]
     scn = load_scenario(None, sets)
     codec = Codec.load()
-    args = argparse.Namespace(epoch=None)
+    args = argparse.Namespace(epoch=None, time_scale=None)
     recorder = can.Bus(interface="virtual", channel="abs-hil-test")
     log_path = tmp_path / "bus.log"
     writer = can.Logger(str(log_path))

@@ -156,16 +156,3 @@ def test_deep_slip_episodes_and_matrix_shape():
     for _, _, faults in rows:
         for f in faults:
             FaultParams(**f)                             # every row is a valid fault
-
-
-def test_deadline_clock_skips_missed_cycles_only_when_asked():
-    import time
-    from abs_hil.clock import DeadlineClock, LatenessStats
-    for skip, expect_k in ((False, 0), (True, 5)):
-        stats = LatenessStats()
-        clock = DeadlineClock(0.01, stats, start_s=time.monotonic() - 0.055, skip_missed=skip)
-        clock.k = 0                      # as if it had started on time and then stalled 55 ms
-        clock.wait()
-        assert clock.k == expect_k
-        assert stats.misses == (5 if skip else 0)
-        assert stats.summary()["miss_rate"] == (5 / 6 if skip else 0.0)   # 5 skipped + 1 run, 5 missed

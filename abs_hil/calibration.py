@@ -1,0 +1,94 @@
+"""The time scale of a real-time run, and the verdict on whether real time was held.
+
+`clock.time_scale: auto` measures, before the landing, what this machine and bus can hold: a
+short lock-step burst of the real rig (the three node processes and the recorder, on the same
+bus) gives the wall time of one whole cycle, plant -> controller -> actuator -> plant. On one
+CPU (the UML guest) that is the work every real-time period must fit; on more cores it is an
+upper bound. The scale picked is the fastest at which that cycle takes at most
+`clock.calibration_utilisation` of a wall period, never above 1.0, rounded down to two
+significant digits.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from .scenario import Scenario, from_mapping
+
+
+class CalibrationError(Exception):
+    """The calibration burst did not run; the message says why."""
+
+
+@dataclass(frozen=True)
+class TimeScale:
+    value: float       # simulated seconds per wall second
+    source: str        # "auto", "set" or "lockstep"
+    line: str          # what was picked and why, for the user and summary.json
+
+
+def resolve_time_scale(scn: Scenario, work_dir: Path) -> TimeScale:
+    """The scenario's time scale: lock-step needs none, a number is taken, auto is measured."""
+    if scn.clock.mode != "realtime":
+        return TimeScale(1.0, "lockstep", "lock-step: nodes pace on each other's frames, not on a clock")
+    if not isinstance(scn.clock.time_scale, str):
+        v = float(scn.clock.time_scale)
+        return TimeScale(v, "set", f"time scale {v:g} (set by clock.time_scale)")
+    ts = calibrate(scn, work_dir)
+    print(f"abs-hil: {ts.line}", file=sys.stderr)
+    return ts
+
+
+def calibrate(scn: Scenario, work_dir: Path) -> TimeScale:
+    from .orchestrator import run_rig   # the same launch, bus and recorder as the landing
+
+    c = scn.clock
+    period = scn.plant.frame_period_s
+    probe = from_mapping(scn.as_dict(), ["clock.mode=lockstep", f"plant.max_time_s={c.calibration_cycles * period!r}",
+                                         "faults=[]", "can.log_formats=[log]"])
+    work_dir.mkdir(parents=True, exist_ok=True)
+    run_rig(probe, work_dir, progress=False, time_scale=TimeScale(1.0, "lockstep", "calibration burst"))
+    try:
+        plant = json.loads((work_dir / "plant_stats.json").read_text())
+        cycles, wall_s = int(plant["braking_cycles"]), float(plant["braking_wall_s"])
+    except (OSError, ValueError, KeyError) as exc:
+        raise CalibrationError(f"time scale auto: the calibration burst left no plant statistics ({exc}); "
+                               f"see {work_dir}, or set clock.time_scale to a number") from None
+    if cycles < c.calibration_cycles // 2 or wall_s <= 0:
+        raise CalibrationError(f"time scale auto: the calibration burst ran {cycles} of {c.calibration_cycles} "
+                               f"cycles; see {work_dir}, or set clock.time_scale to a number")
+    return pick_scale(wall_s / cycles, period, c.calibration_utilisation, cycles)
+
+
+def pick_scale(cycle_wall_s: float, period_s: float, utilisation: float, cycles: int) -> TimeScale:
+    """The fastest scale (<= 1) at which one rig cycle takes `utilisation` of a wall period."""
+    raw = min(1.0, utilisation * period_s / cycle_wall_s)
+    digits = 10.0 ** (math.floor(math.log10(raw)) - 1)
+    value = round(math.floor(raw / digits + 1e-9) * digits, 12)
+    share = cycle_wall_s * value / period_s
+    return TimeScale(value, "auto",
+                     f"time scale {value:g} (auto): one lock-step cycle of the rig took {cycle_wall_s * 1e3:.2f} ms "
+                     f"of wall time for a {period_s * 1e3:g} ms period ({cycles} cycles measured), so at {value:g} "
+                     f"it fills {share:.0%} of each wall period (clock.calibration_utilisation "
+                     f"{utilisation:g})")
+
+
+BREACH_KEYS = ("cycles", "deadline_misses", "skipped_cycles", "max_consecutive_misses", "miss_rate",
+               "lateness_sim_p99_s", "lateness_sim_max_s", "lateness_p99_s", "lateness_max_s", "exec_p99_s")
+
+
+def realtime_verdict(scn: Scenario, nodes: dict[str, dict], time_scale: TimeScale | None) -> dict:
+    """summary.json's real-time keys: held or not, the scale and why, and overruns per node."""
+    if scn.clock.mode != "realtime":
+        return {"realtime_held": None, "time_scale": None,
+                "time_scale_reason": time_scale.line if time_scale else "lock-step", "overruns": {}}
+    breaches = [st["realtime_breach"] for st in nodes.values() if st.get("realtime_breach")]
+    return {"realtime_held": not breaches,
+            "time_scale": time_scale.value if time_scale else None,
+            "time_scale_reason": time_scale.line if time_scale else "",
+            "realtime_breach": breaches[0] if breaches else None,
+            "overruns": {n: {k: st.get(k) for k in BREACH_KEYS} for n, st in nodes.items()}}

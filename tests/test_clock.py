@@ -1,0 +1,151 @@
+"""The run clock and the overrun policy, on a fake monotonic clock (no test here depends on the host)."""
+
+import pytest
+
+import abs_hil.clock as clock_mod
+from abs_hil.calibration import pick_scale, realtime_verdict
+from abs_hil.clock import DeadlineClock, LatenessStats, Overrun, OverrunLimits, RunClock
+from abs_hil.scenario import load_scenario
+
+
+class FakeTime:
+    """time.monotonic/sleep/time for abs_hil.clock: time moves only when told to."""
+
+    def __init__(self, t=100.0):
+        self.t = t
+        self.work_s = 0.0         # added by every sleep's wake-up: the cost of waking
+
+    def monotonic(self):
+        return self.t
+
+    def time(self):
+        return self.t + 1_000_000.0
+
+    def sleep(self, s):
+        self.t += s + self.work_s
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    ft = FakeTime()
+    monkeypatch.setattr(clock_mod.time, "monotonic", ft.monotonic)
+    monkeypatch.setattr(clock_mod.time, "sleep", ft.sleep)
+    monkeypatch.setattr(clock_mod.time, "time", ft.time)
+    return ft
+
+
+def test_run_clock_scales_simulated_time_and_converts_kernel_timestamps(fake):
+    run = RunClock.start(epoch_s=90.0, time_scale=0.1)
+    assert run.now_sim_s() == pytest.approx(1.0)            # 10 s of wall time at 0.1
+    assert run.wall_of_sim_s(2.5) == pytest.approx(115.0)
+    # a frame stamped by the kernel (CLOCK_REALTIME) 4 s of wall time after the epoch
+    assert run.frame_time_s(90.0 + 4.0 + 1_000_000.0) == pytest.approx(0.4)
+
+
+def test_deadline_clock_paces_at_period_over_scale(fake):
+    stats = LatenessStats()
+    run = RunClock.start(epoch_s=fake.t, time_scale=0.25)
+    clock = DeadlineClock(0.001, stats, run)
+    assert clock.wall_period_s == pytest.approx(0.004)
+    for _ in range(5):
+        clock.wait()
+        clock.end_cycle()
+    assert fake.t == pytest.approx(100.0 + 4 * 0.004)      # the fifth release, 4 wall periods in
+    assert clock.sim_time_s() == pytest.approx(0.005)
+    s = stats.summary()
+    assert s["deadline_misses"] == 0 and s["time_scale"] == 0.25 and s["realtime_breach"] is None
+
+
+def test_lateness_beyond_the_limit_stops_the_run_and_says_who_when_and_how_much(fake):
+    stats = LatenessStats()
+    run = RunClock.start(epoch_s=fake.t, time_scale=0.5)
+    clock = DeadlineClock(0.001, stats, run, limits=OverrunLimits("stop", 10, 5.0), node="plant",
+                          landing_time=lambda: 3.25)
+    clock.wait()
+    clock.end_cycle()
+    fake.t += 0.013          # a stall: the next release is 0.011 s (5.5 wall periods of 2 ms) ago
+    with pytest.raises(Overrun) as e:
+        clock.wait()
+    msg = str(e.value)
+    assert "plant node" in msg and "t_sim 3.250 s" in msg and "5.5 periods" in msg and "clock.time_scale" in msg
+    assert stats.breach["node"] == "plant" and stats.breach["lateness_periods"] == pytest.approx(5.5)
+
+
+def test_continue_policy_records_the_breach_and_goes_on(fake):
+    stats = LatenessStats()
+    run = RunClock.start(epoch_s=fake.t, time_scale=1.0)
+    clock = DeadlineClock(0.001, stats, run, limits=OverrunLimits("continue", 3, 5.0), node="actuator")
+    fake.work_s = 0.0015          # every cycle's work overruns its period by half
+    for _ in range(6):
+        clock.wait()
+        fake.t += 0.0015
+        clock.end_cycle()
+    assert stats.breach is not None and "3 deadlines in a row" in stats.breach["what"]
+    assert stats.misses == 6 and stats.max_consecutive == 6
+
+
+def test_consecutive_misses_stop_the_run_under_stop(fake):
+    stats = LatenessStats()
+    run = RunClock.start(epoch_s=fake.t, time_scale=1.0)
+    clock = DeadlineClock(0.001, stats, run, limits=OverrunLimits("stop", 3, 100.0), node="controller")
+    with pytest.raises(Overrun, match="controller node missed 3 deadlines in a row"):
+        for _ in range(10):
+            clock.wait()
+            fake.t += 0.0011
+            clock.end_cycle()
+    assert stats.misses == 3
+
+
+def test_isolated_misses_are_counted_not_fatal(fake):
+    stats = LatenessStats()
+    run = RunClock.start(epoch_s=fake.t, time_scale=1.0)
+    clock = DeadlineClock(0.001, stats, run, limits=OverrunLimits("stop", 2, 5.0))
+    for k in range(10):
+        clock.wait()
+        fake.t += 0.0012 if k % 3 == 0 else 0.0001
+        clock.end_cycle()
+    assert stats.misses >= 3 and stats.max_consecutive == 1 and stats.breach is None
+
+
+def test_skip_missed_joins_the_current_cycle_and_counts_each_skip(fake):
+    for skip, expect_k in ((False, 0), (True, 5)):
+        stats = LatenessStats()
+        run = RunClock.start(epoch_s=fake.t, time_scale=1.0)
+        clock = DeadlineClock(0.01, stats, run, skip_missed=skip, limits=OverrunLimits("continue", 10, 100.0))
+        fake.t += 0.055                   # started on time, then stalled 55 ms
+        clock.wait()
+        assert clock.k == expect_k
+        assert stats.misses == (5 if skip else 0)
+        assert stats.summary()["miss_rate"] == (5 / 6 if skip else 0.0)   # 5 skipped + 1 run, 5 missed
+
+
+def test_pick_scale_keeps_the_cycle_under_the_utilisation_and_never_above_one():
+    slow = pick_scale(cycle_wall_s=7.1e-3, period_s=1e-3, utilisation=0.5, cycles=300)
+    assert slow.value == pytest.approx(0.07)           # 0.5 / 7.1 = 0.0704 -> two digits, rounded down
+    assert 7.1e-3 * slow.value / 1e-3 <= 0.5
+    assert "0.07 (auto)" in slow.line and "7.10 ms" in slow.line
+    fast = pick_scale(cycle_wall_s=0.2e-3, period_s=1e-3, utilisation=0.5, cycles=300)
+    assert fast.value == 1.0
+
+
+def test_time_scale_key_takes_a_number_or_auto_only():
+    from abs_hil.params import ScenarioError
+    assert load_scenario(None).clock.time_scale == "auto"
+    assert load_scenario(None, ["clock.time_scale=0.2"]).clock.time_scale == 0.2
+    for bad in ("fast", "0", "-1", "11"):
+        with pytest.raises(ScenarioError, match="clock.time_scale"):
+            load_scenario(None, [f"clock.time_scale={bad}"])
+    with pytest.raises(ScenarioError, match="clock.overrun_policy"):
+        load_scenario(None, ["clock.overrun_policy=ignore"])
+
+
+def test_verdict_says_real_time_was_not_held_when_a_node_breached():
+    scn = load_scenario(None)
+    ok = {"cycles": 100, "deadline_misses": 0, "realtime_breach": None}
+    bad = {"cycles": 100, "deadline_misses": 12, "realtime_breach": {"node": "plant", "what": "late"}}
+    held = realtime_verdict(scn, {"plant": ok, "controller": ok}, None)
+    assert held["realtime_held"] is True and held["overruns"]["plant"]["deadline_misses"] == 0
+    lost = realtime_verdict(scn, {"plant": bad, "controller": ok}, None)
+    assert lost["realtime_held"] is False and lost["realtime_breach"]["node"] == "plant"
+    lock = realtime_verdict(load_scenario(None, ["clock.mode=lockstep"]), {"plant": bad}, None)
+    assert lock["realtime_held"] is None
