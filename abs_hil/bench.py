@@ -24,7 +24,6 @@ has no CAN); without one they are reported as skipped.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import os
@@ -642,7 +641,8 @@ def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
     writer = can.Logger(str(log_path))
     notifier = can.Notifier(recorder, [writer])
     results: dict = {}
-    args = argparse.Namespace(epoch=None, time_scale=None)
+    from .node import build_parser
+    args = build_parser("plant").parse_args([])
 
     def node(name, module):
         try:

@@ -21,7 +21,11 @@ from .scenario import Scenario, from_mapping
 
 
 class CalibrationError(Exception):
-    """The calibration burst did not run; the message says why."""
+    """The calibration burst did not run; the message says why (and the exit code is the burst's)."""
+
+    def __init__(self, message: str, exit_code: int = 2):
+        super().__init__(message)
+        self.exit_code = exit_code
 
 
 @dataclass(frozen=True)
@@ -48,10 +52,13 @@ def calibrate(scn: Scenario, work_dir: Path) -> TimeScale:
 
     c = scn.clock
     period = scn.plant.frame_period_s
-    probe = from_mapping(scn.as_dict(), ["clock.mode=lockstep", f"plant.max_time_s={c.calibration_cycles * period!r}",
-                                         "faults=[]", "can.log_formats=[log]"])
+    probe = from_mapping(scn.as_dict(), ["clock.mode=lockstep", "faults=[]", "can.log_formats=[log]"])
     work_dir.mkdir(parents=True, exist_ok=True)
-    run_rig(probe, work_dir, progress=False, time_scale=TimeScale(1.0, "lockstep", "calibration burst"))
+    summary, code = run_rig(probe, work_dir, progress=False, time_scale=TimeScale(1.0, "lockstep", "calibration"),
+                            node_args={"plant": ["--cycles", str(c.calibration_cycles)]})
+    if code not in (0, 1):     # 1: the burst ends ABORTED by design; anything else is a failure
+        raise CalibrationError(f"time scale auto: calibration burst failed: {summary['reason']} (see {work_dir})",
+                               code)
     try:
         plant = json.loads((work_dir / "plant_stats.json").read_text())
         cycles, wall_s = int(plant["braking_cycles"]), float(plant["braking_wall_s"])
@@ -86,7 +93,8 @@ def realtime_verdict(scn: Scenario, nodes: dict[str, dict], time_scale: TimeScal
     if scn.clock.mode != "realtime":
         return {"realtime_held": None, "time_scale": None,
                 "time_scale_reason": time_scale.line if time_scale else "lock-step", "overruns": {}}
-    breaches = [st["realtime_breach"] for st in nodes.values() if st.get("realtime_breach")]
+    breaches = sorted((st["realtime_breach"] for st in nodes.values() if st.get("realtime_breach")),
+                      key=lambda b: b["wall_time_s"])   # the first one is the cause, the rest may follow
     return {"realtime_held": not breaches,
             "time_scale": time_scale.value if time_scale else None,
             "time_scale_reason": time_scale.line if time_scale else "",

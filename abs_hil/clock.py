@@ -16,6 +16,7 @@ that stays late for `max_overruns` consecutive cycles, or wakes more than
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from typing import Callable
@@ -58,6 +59,28 @@ class OverrunLimits:
     max_lateness_periods: float = 5.0  # a wake-up later than this many periods after its release
 
 
+def set_realtime_priority(priority: int) -> str:
+    """SCHED_FIFO at `priority` for the calling thread and the threads it starts afterwards (not
+    for child processes: SCHED_RESET_ON_FORK), so that nothing else on this CPU delays a cycle.
+    Returns what was done, for the statistics; where the OS refuses, the node runs unprivileged."""
+    if priority <= 0:
+        return "off"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(priority))
+    except (AttributeError, PermissionError, OSError) as exc:
+        return f"not set ({getattr(exc, 'strerror', None) or exc})"
+    return f"SCHED_FIFO {priority}"
+
+
+def drop_realtime_priority() -> None:
+    """Back to ordinary scheduling (for the calling thread), e.g. once a node's cycles are over."""
+    try:
+        if os.sched_getscheduler(0) != os.SCHED_OTHER:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except (AttributeError, OSError):
+        pass
+
+
 class Overrun(Exception):
     """Real time was not held (policy `stop`); the message says which node, when and by how much."""
 
@@ -70,6 +93,7 @@ class LatenessStats:
 
     def __init__(self) -> None:
         self.samples: list[float] = []      # lateness of each wake-up, wall s
+        self.release_s: list[float] = []    # each run cycle's release, wall s after the run's epoch
         self.exec_samples: list[float] = []  # wake-up to end of the cycle's work, wall s
         self.misses = 0
         self.skipped = 0     # cycles a node skipped to catch up (counted as misses too)
@@ -85,6 +109,12 @@ class LatenessStats:
         self.misses += n
         self.consecutive += n
         self.max_consecutive = max(self.max_consecutive, self.consecutive)
+
+    def write_csv(self, path) -> None:
+        """One row per cycle run: its release's wall offset in the run, lateness and execution time."""
+        n = min(len(self.samples), len(self.exec_samples), len(self.release_s))
+        rows = np.column_stack([self.release_s[:n], self.samples[:n], self.exec_samples[:n]])
+        np.savetxt(path, rows, delimiter=",", header="release_wall_s,lateness_s,exec_s", comments="", fmt="%.7g")
 
     def summary(self) -> dict:
         out = {"cycles": len(self.samples), "skipped_cycles": self.skipped, "deadline_misses": self.misses,
@@ -162,6 +192,7 @@ class DeadlineClock:
         self._woke = now
         self._paused = 0.0
         self.stats.add(lateness)
+        self.stats.release_s.append(release - self.run.epoch_s)
         return lateness
 
     def pause_until(self, fraction: float) -> None:

@@ -11,8 +11,10 @@ node (`rx_faults`, `tx_faults`, abs_hil/faults.py), between the bus and the node
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import queue
+import resource
 import signal
 import sys
 import threading
@@ -24,7 +26,8 @@ from typing import Callable, Iterable, Mapping
 import can
 
 from .bus import BusError, open_bus
-from .clock import DeadlineClock, LatenessStats, Overrun, OverrunLimits, RunClock
+from .clock import (DeadlineClock, LatenessStats, Overrun, OverrunLimits, RunClock, drop_realtime_priority,
+                    set_realtime_priority)
 from .codec import Codec, DbcError, Frame
 from .e2e import E2EReceiver, accepted
 from .faults import fault_paths
@@ -77,7 +80,9 @@ class NodeLink:
         self.sent: Counter = Counter()
         self.received: Counter = Counter()
         self.accepted: Counter = Counter()
-        self._armed_s: dict[str, float] = {}   # first `stale` query: its reference before any frame
+        self._armed_s: dict[str, float] = {}
+        self._usage0: tuple | None = None
+        self.cycles_run = 0   # first `stale` query: its reference before any frame
         self.unknown_frames = 0
         self.send_errors = 0
         self.bus_error: Exception | None = None
@@ -162,6 +167,28 @@ class NodeLink:
         })
 
     # -- statistics and shutdown -----------------------------------------------------------------
+    def begin_cycles(self) -> None:
+        """Mark the start of the node's cycle loop: CPU time and context switches are counted from here.
+
+        Everything allocated so far (modules, the DBC, the models) leaves the garbage collector's
+        view: a full collection over it takes tens of milliseconds in the UML guest, a stall that
+        at real-time priority holds up every node on the CPU.
+        """
+        gc.collect()
+        gc.freeze()
+        self._usage0 = (time.monotonic(), resource.getrusage(resource.RUSAGE_SELF))
+
+    def cycle_costs(self) -> dict:
+        """Per cycle of the loop: wall time, CPU time and context switches (all the process's threads)."""
+        if self._usage0 is None or not self.cycles_run:
+            return {}
+        t0, r0 = self._usage0
+        r1, n = resource.getrusage(resource.RUSAGE_SELF), self.cycles_run
+        return {"loop_cycles": n, "loop_wall_per_cycle_s": (time.monotonic() - t0) / n,
+                "cpu_per_cycle_s": (r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime) / n,
+                "voluntary_ctx_switches_per_cycle": (r1.ru_nvcsw - r0.ru_nvcsw) / n,
+                "involuntary_ctx_switches_per_cycle": (r1.ru_nivcsw - r0.ru_nivcsw) / n}
+
     def stats(self, **extra) -> dict:
         with self._lock:
             e2e = {n: r.stats() for n, r in self.receivers.items()}
@@ -173,7 +200,7 @@ class NodeLink:
                 "send_errors": self.send_errors, "bus_error": str(self.bus_error or ""),
                 "crc_errors": crc, "counter_errors": seq,
                 "frames_lost": lost, "e2e": e2e, "faults_injected": self._injected(),
-                **self.lateness.summary(), **extra}
+                **self.lateness.summary(), **self.cycle_costs(), **extra}
 
     def _injected(self) -> int:
         return sum(p.injected for p in (self.rx_faults, self.tx_faults) if p is not None)
@@ -190,9 +217,8 @@ class Stop(Exception):
     """Raised inside a node loop on SIGTERM/SIGINT, so it can report and exit cleanly."""
 
 
-def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], dict],
-              argv: list[str] | None = None) -> int:
-    """Parse the node's arguments, run its loop, write its statistics; one line on any error."""
+def build_parser(node: str) -> argparse.ArgumentParser:
+    """A node process's arguments; `build_parser(node).parse_args([])` gives the defaults (in-process runs)."""
     parser = argparse.ArgumentParser(prog=f"python -m {node}_node")
     parser.add_argument("scenario", nargs="?", default=None)
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
@@ -200,10 +226,19 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
     parser.add_argument("--epoch", type=float, default=None,
                         help="real time: the shared schedule's origin on CLOCK_MONOTONIC (the orchestrator "
                              "gives every node the same one, so their cycles keep fixed phases)")
+    parser.add_argument("--cycles", type=int, default=None,
+                        help="plant: end the landing (ABORTED) after this many braking cycles, as a calibration "
+                             "burst does")
     parser.add_argument("--time-scale", type=float, default=None,
                         help="real time: simulated seconds per wall second, as the orchestrator resolved it "
                              "(default: the scenario's clock.time_scale, 1.0 where that is auto)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], dict],
+              argv: list[str] | None = None) -> int:
+    """Parse the node's arguments, run its loop, write its statistics; one line on any error."""
+    args = build_parser(node).parse_args(argv)
 
     def on_signal(signum, _frame):
         raise Stop(signal.Signals(signum).name)
@@ -213,16 +248,29 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
     try:
         scn = load_scenario(args.scenario, args.overrides)
         codec = Codec.load(scn.can.dbc_path or None)
-        stats = run(scn, codec, args)
-        code = 0 if stats.get("exit_reason") in ("stopped", "landing ended", "signal") else 1
+        args.priority = (set_realtime_priority(scn.clock.realtime_priority) if scn.clock.mode == "realtime"
+                         else "off")
+        try:
+            stats = run(scn, codec, args)
+        finally:
+            # Off real-time priority before the statistics are written: that must not delay peers.
+            drop_realtime_priority()
+        stats["scheduling"] = args.priority
+        code = 0 if stats.get("exit_reason") in ("stopped", "landing ended", "signal", "cycle limit") else 1
     except (ScenarioError, DbcError, BusError) as exc:
         print(f"{node}_node: error: {exc}", file=sys.stderr)
         return 2
     except NodeFailure as exc:
         print(f"{node}_node: error: {exc}", file=sys.stderr)
         stats, code = exc.stats, exc.exit_code
+        if stats is not None:
+            stats["scheduling"] = getattr(args, "priority", "off")
     if args.stats and stats is not None:
         Path(args.stats).write_text(json.dumps(stats, indent=2) + "\n")
+    timing = getattr(args, "timing", None)
+    if args.stats and timing is not None and timing.samples:
+        # Per cycle, where the late ones were: <node>_stats.json -> <node>_timing.csv
+        timing.write_csv(Path(args.stats[:-len("_stats.json")] + "_timing.csv"))
     return code
 
 
@@ -278,6 +326,7 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
         clock = DeadlineClock(period_s, link.lateness, link.run, phase_s=phase, skip_missed=True,
                               limits=overrun_limits(scn), node=link.node, landing_time=lambda: link.sim_time_s)
     k = 0
+    link.begin_cycles()
     waiting_since = time.monotonic()
     while not landing_over(link):
         if lockstep:
@@ -299,6 +348,7 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
         if clock is not None:
             clock.end_cycle()
         k += 1
+        link.cycles_run = k
     return "landing ended"
 
 
@@ -319,6 +369,13 @@ def serve(link: NodeLink, *args, **kwargs) -> dict:
 def overrun_limits(scn: Scenario) -> OverrunLimits:
     c = scn.clock
     return OverrunLimits(c.overrun_policy, c.max_overruns, c.max_lateness_periods)
+
+
+def open_link(node: str, scn: Scenario, codec: Codec, consumes: Iterable[str], args: argparse.Namespace) -> NodeLink:
+    """The node process's link, on the run clock its arguments give; node_main writes its timing."""
+    link = NodeLink(node, scn, codec, consumes, run_clock=run_clock(scn, args))
+    args.timing = link.lateness
+    return link
 
 
 def run_clock(scn: Scenario, args: argparse.Namespace) -> RunClock:

@@ -16,17 +16,19 @@ import time
 from pathlib import Path
 
 import can
+import numpy as np
 import yaml
 
 from .bus import open_bus
-from .calibration import TimeScale, realtime_verdict, resolve_time_scale
+from .calibration import CalibrationError, TimeScale, realtime_verdict, resolve_time_scale
 from .busload import measured_load
 from .buslog import read_log
 from .codec import Codec
+from .clock import drop_realtime_priority, set_realtime_priority
 from .node import RealtimeNotHeld
 from .runfolder import write_json
 from .scenario import Scenario
-from .sim import write_trace_csv
+from .sim import TRACE_COLUMNS, write_trace_csv
 from .summary import summarize
 
 NODES = ("actuator", "controller", "plant")   # started in this order; the plant waits for the others
@@ -144,9 +146,10 @@ class _Interrupted(Exception):
     pass
 
 
-def _node_cmd(node: str, scenario_path: Path, run_dir: Path, epoch_s: float, time_scale: float) -> list[str]:
+def _node_cmd(node: str, scenario_path: Path, run_dir: Path, epoch_s: float, time_scale: float,
+              extra: list[str]) -> list[str]:
     return [sys.executable, "-m", f"{node}_node", str(scenario_path), "--stats", str(run_dir / f"{node}_stats.json"),
-            "--epoch", repr(epoch_s), "--time-scale", repr(time_scale)]
+            "--epoch", repr(epoch_s), "--time-scale", repr(time_scale), *extra]
 
 
 def _stop(procs: dict[str, subprocess.Popen]) -> None:
@@ -164,7 +167,7 @@ def _stop(procs: dict[str, subprocess.Popen]) -> None:
 
 
 def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
-            time_scale: TimeScale | None = None) -> tuple[dict, int]:
+            time_scale: TimeScale | None = None, node_args: dict[str, list[str]] | None = None) -> tuple[dict, int]:
     """Land over the bus; returns (summary, exit code). Always leaves a decodable log and a summary.
 
     In real time the nodes pace at `time_scale` (simulated s per wall s): the scenario's number,
@@ -172,11 +175,16 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
     """
     realtime = scn.clock.mode == "realtime"
     if time_scale is None:
-        time_scale = resolve_time_scale(scn, run_dir / "calibration")
+        try:
+            time_scale = resolve_time_scale(scn, run_dir / "calibration")
+        except CalibrationError as exc:
+            return _not_run(scn, run_dir, str(exc)), exc.exit_code
     scale = time_scale.value if realtime else 1.0
     codec = Codec.load(scn.can.dbc_path or None)
     scenario_path = run_dir / "scenario.yaml"
     scenario_path.write_text(yaml.safe_dump(scn.as_dict(), sort_keys=False))
+    # The recorder's thread runs just below the nodes: it must keep up, but never delay a cycle.
+    scheduling = set_realtime_priority(scn.clock.realtime_priority - 1) if realtime else "off"
     bus = open_bus(scn.can)   # the recorder receives every id
     _enlarge_receive_buffer(bus)
     log_path = run_dir / "bus.log"
@@ -203,7 +211,7 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
     def start_node(node: str, restart: bool = False) -> subprocess.Popen:
         starts[node] = starts.get(node, 0) + 1
         tag = f"{node}-restart{starts[node] - 1}" if restart else node
-        cmd = _node_cmd(node, scenario_path, run_dir, epoch, scale)
+        cmd = _node_cmd(node, scenario_path, run_dir, epoch, scale, (node_args or {}).get(node, []))
         cmd[cmd.index("--stats") + 1] = str(run_dir / f"{tag}_stats.json")
         return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=open(run_dir / f"{tag}.out", "w"),
                                 stderr=subprocess.STDOUT)
@@ -253,11 +261,21 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
         bus.shutdown()
         if prog:
             prog.show(end="\n" if prog.tty else "")
+        drop_realtime_priority()
     wall_s = time.monotonic() - wall0
-    summary = bus_summary(scn, codec, run_dir, log_path, reason, wall_s, bus_faults.log, time_scale)
+    summary = bus_summary(scn, codec, run_dir, log_path, reason, wall_s, bus_faults.log, time_scale, scheduling)
     if code == 0 and not summary["stopped"]:
         code = 6 if summary["recorder_lost_frames"] else 1
     return summary, code
+
+
+def _not_run(scn: Scenario, run_dir: Path, reason: str) -> dict:
+    """The summary of a landing that never started (its calibration failed): incomplete, saying why."""
+    empty = {c: np.zeros(0) for c in TRACE_COLUMNS}
+    summary = summarize(empty, scn, stopped=False, source="bus", reason=reason)
+    summary.update(clock=scn.clock.mode, time_scale_reason=reason)
+    write_json(run_dir / "summary.json", summary)
+    return summary
 
 
 def _enlarge_receive_buffer(bus: can.BusABC, size: int = 32 << 20) -> None:
@@ -268,9 +286,9 @@ def _enlarge_receive_buffer(bus: can.BusABC, size: int = 32 << 20) -> None:
     sock = getattr(bus, "socket", None)
     if sock is None:
         return
-    for opt in (getattr(socket, "SO_RCVBUFFORCE", None), socket.SO_RCVBUF):
-        if opt is None:
-            continue
+    # Python's socket module lacks SO_RCVBUFFORCE (33 in <asm-generic/socket.h>); without it the
+    # buffer stays at net.core.rmem_max (~200 kB, a few hundred frames) and a flood overflows it.
+    for opt in (getattr(socket, "SO_RCVBUFFORCE", 33), socket.SO_RCVBUF):
         try:
             sock.setsockopt(socket.SOL_SOCKET, opt, size)
             return
@@ -287,7 +305,8 @@ def _last_line(path: Path) -> str:
 
 
 def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reason: str, wall_s: float,
-                bus_faults: list | None = None, time_scale: TimeScale | None = None) -> dict:
+                bus_faults: list | None = None, time_scale: TimeScale | None = None,
+                recorder_scheduling: str = "off") -> dict:
     log = read_log(log_path, codec, scn)
     nodes = {path.name[:-len("_stats.json")]: json.loads(path.read_text())
              for path in sorted(run_dir.glob("*_stats.json"))}
@@ -314,6 +333,7 @@ def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reas
     summary["clock"] = scn.clock.mode
     summary.update(realtime_verdict(scn, nodes, time_scale))
     summary["recorder_lost_frames"] = sum(lost.values())
+    summary["recorder_scheduling"] = recorder_scheduling
     summary["log_counter_breaks"] = sum(log.counter_errors.values())
     summary["wall_time_s"] = wall_s
     summary["bus_load_share"] = stats["bus"]["share"]

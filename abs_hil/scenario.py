@@ -56,6 +56,8 @@ class ClockParams:
                               "overrun")
     max_lateness_periods: float = param(5.0, gt=0, doc="real time: a node waking later than this many periods "
                                         "after a release is an overrun")
+    realtime_priority: int = param(20, ge=0, le=98, doc="real time: SCHED_FIFO priority of the nodes (the "
+                                   "recorder runs one below), where the OS permits it; 0 = ordinary scheduling")
     calibration_utilisation: float = param(0.4, gt=0, le=1, doc="time_scale auto: the share of each wall period "
                                            "that one measured node cycle of the whole rig may take")
     calibration_cycles: int = param(300, ge=50, doc="time_scale auto: lock-step cycles measured before the landing")

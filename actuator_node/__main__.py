@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from abs_hil.node import NODE_STATE, NodeLink, node_main, run_clock, serve
+from abs_hil.node import NODE_STATE, node_main, open_link, serve
 
 from .model import STATUS_REF_TIMEOUT_SAFE_RAMP, make_actuator
 
@@ -12,7 +12,7 @@ CONSUMES = ("CONTROLLER_TorqueRef", "PLANT_SimTime")
 
 
 def run(scn, codec, args) -> dict:
-    link = NodeLink("actuator", scn, codec, CONSUMES, run_clock=run_clock(scn, args))
+    link = open_link("actuator", scn, codec, CONSUMES, args)
     actuator = make_actuator(scn.actuator, scn.plant.frame_period_s)
 
     p = scn.actuator

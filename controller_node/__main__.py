@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 from collections import Counter
 
-from abs_hil.node import NODE_STATE, NodeLink, node_main, run_clock, serve
+from abs_hil.node import NODE_STATE, node_main, open_link, serve
 
 from .law import make_controller
 from .modes import Mode, Status
@@ -18,7 +18,7 @@ CONSUMES = ("PLANT_Speeds", "PLANT_SimTime")
 
 
 def run(scn, codec, args) -> dict:
-    link = NodeLink("controller", scn, codec, CONSUMES, run_clock=run_clock(scn, args))
+    link = open_link("controller", scn, codec, CONSUMES, args)
     law = make_controller(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s)
     every = round(scn.controller.period_s / scn.plant.frame_period_s)
     held = {"TORQUE_REF": 0.0, "MODE": Mode.OFF, "STATUS": 0}

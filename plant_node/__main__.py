@@ -13,7 +13,7 @@ import time
 from abs_hil.clock import DeadlineClock, Overrun
 from abs_hil.landing import LandingState, Region, region_of
 from abs_hil.node import (NODE_STATE, STATUS_EVERY_CYCLES, NodeFailure, NodeLink, RealtimeNotHeld, Stop, node_main,
-                          overrun_limits, run_clock)
+                          open_link, overrun_limits)
 from abs_hil.sim import make_plant
 
 CONSUMES = ("ACTUATOR_Feedback", "CONTROLLER_Status", "ACTUATOR_Status")
@@ -32,7 +32,7 @@ def wait_for_peers(link: NodeLink, timeout_s: float) -> None:
 
 
 def run(scn, codec, args) -> dict:
-    link = NodeLink("plant", scn, codec, CONSUMES, run_clock=run_clock(scn, args))
+    link = open_link("plant", scn, codec, CONSUMES, args)
     plant = make_plant(scn)
     lam, k_c = scn.tire.lambda_star, scn.deep_slip_threshold
     steps, lockstep = scn.plant.steps_per_frame, scn.clock.mode == "lockstep"
@@ -52,11 +52,14 @@ def run(scn, codec, args) -> dict:
                               node="plant", landing_time=lambda: link.sim_time_s)
         period = scn.plant.frame_period_s
         wall0 = time.monotonic()
+        link.begin_cycles()
         while True:
             out = plant.outputs()
             link.sim_time_s = out.time_s
-            if out.stopped or out.time_s >= scn.plant.max_time_s:
-                if not out.stopped:
+            if out.stopped or out.time_s >= scn.plant.max_time_s or k == args.cycles:
+                if k == args.cycles:
+                    reason = "cycle limit"
+                elif not out.stopped:
                     reason = f"not stopped after plant.max_time_s = {scn.plant.max_time_s} s"
                 final = LandingState.STOPPED if out.stopped else LandingState.ABORTED
                 for _ in range(3):   # repeated, so every peer sees the end even if one frame is lost
@@ -97,6 +100,7 @@ def run(scn, codec, args) -> dict:
             if not lockstep:
                 clock.end_cycle()
             k += 1
+            link.cycles_run = k
     except Stop:
         reason = "signal"
     except Overrun as exc:

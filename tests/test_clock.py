@@ -142,10 +142,18 @@ def test_time_scale_key_takes_a_number_or_auto_only():
 def test_verdict_says_real_time_was_not_held_when_a_node_breached():
     scn = load_scenario(None)
     ok = {"cycles": 100, "deadline_misses": 0, "realtime_breach": None}
-    bad = {"cycles": 100, "deadline_misses": 12, "realtime_breach": {"node": "plant", "what": "late"}}
+    bad = {"cycles": 100, "deadline_misses": 12, "realtime_breach": {"node": "plant", "what": "late", "wall_time_s": 3.0}}
     held = realtime_verdict(scn, {"plant": ok, "controller": ok}, None)
     assert held["realtime_held"] is True and held["overruns"]["plant"]["deadline_misses"] == 0
     lost = realtime_verdict(scn, {"plant": bad, "controller": ok}, None)
     assert lost["realtime_held"] is False and lost["realtime_breach"]["node"] == "plant"
     lock = realtime_verdict(load_scenario(None, ["clock.mode=lockstep"]), {"plant": bad}, None)
     assert lock["realtime_held"] is None
+
+
+def test_verdict_names_the_first_breach_in_wall_time_not_in_file_order():
+    scn = load_scenario(None)
+    late = {"realtime_breach": {"node": "actuator", "what": "late after the plant stopped", "wall_time_s": 12.5}}
+    first = {"realtime_breach": {"node": "plant", "what": "stalled", "wall_time_s": 12.4}}
+    v = realtime_verdict(scn, {"actuator": late, "plant": first}, None)
+    assert v["realtime_breach"]["node"] == "plant"

@@ -1,6 +1,5 @@
 """The three node loops on python-can's virtual bus, in one process: lock-step equals sim."""
 
-import argparse
 import threading
 
 import can
@@ -11,6 +10,7 @@ import controller_node.__main__ as controller_main
 import plant_node.__main__ as plant_main
 from abs_hil.buslog import read_log
 from abs_hil.codec import Codec
+from abs_hil.node import build_parser
 from abs_hil.scenario import load_scenario
 from abs_hil.sim import run_landing
 from abs_hil.summary import summarize
@@ -21,7 +21,7 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
             "can.interface=virtual", "can.channel=abs-hil-test"]
     scn = load_scenario(None, sets)
     codec = Codec.load()
-    args = argparse.Namespace(epoch=None, time_scale=None)
+    args = build_parser("plant").parse_args([])
     recorder = can.Bus(interface="virtual", channel="abs-hil-test")
     log_path = tmp_path / "bus.log"
     writer = can.Logger(str(log_path))

@@ -19,12 +19,10 @@ from abs_hil.codec import Codec
 from abs_hil.scenario import load_scenario
 from abs_hil.sim import run_landing
 from abs_hil.summary import summarize
+from controller_node.modes import Mode
 
 pytestmark = pytest.mark.vcan
 ROOT = Path(__file__).resolve().parent.parent
-# With the UML guest's 5 ms frames the sampled slip loop can lose the wheel near the end, where the
-# open-loop slip time constant falls below the period, and more so after a node stall (README).
-LOW_SPEED_MPS = 2.0
 SHORT = ["--set", "initial.aircraft_speed_mps=15", "--set", "initial.wheel_ground_speed_mps=15"]
 
 
@@ -65,6 +63,7 @@ def test_lockstep_over_the_bus_equals_sim(lockstep_run):
     landing = run_landing(scn)
     sim = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
     assert bus["stopped"] and bus["source"] == "bus" and bus["clock"] == "lockstep"
+    assert bus["realtime_held"] is None and bus["time_scale"] is None     # not paced on a clock
     assert bus["stop_time_s"] == pytest.approx(sim["stop_time_s"], rel=0.005)
     assert bus["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], rel=0.005)
     assert bus["max_slip_after_1s"] < bus["k_c"]
@@ -91,26 +90,29 @@ def test_lockstep_log_is_complete_and_clean(lockstep_run):
 
 
 def test_realtime_landing_matches_sim_and_paper(realtime_run):
-    """Real time lands like the deterministic model (which is within 5 % of the paper, below).
+    """Scaled real time lands like the deterministic model (which is within 5 % of the paper).
 
-    Real time is held to the model, not to the paper directly: the model stops 4.4 % after the
-    paper, and a node stalled by the one-CPU guest for a few periods costs a little more.
+    The time scale is whatever calibration found this machine holds (clock.time_scale auto); the
+    scenario's periods stay the paper's 1 ms. Real time held means every node kept its schedule,
+    so the landing equals `sim` within 1 %, without fail-safe and without recorder losses.
     """
     run_dir, s = realtime_run
     assert s["stopped"] and s["clock"] == "realtime"
+    assert s["realtime_held"] is True and 0 < s["time_scale"] <= 1.0 and "(auto)" in s["time_scale_reason"]
+    assert s["scenario"]["plant"]["frame_period_s"] == 1e-3
     scn = load_scenario(run_dir / "scenario.yaml")
     landing = run_landing(scn)
     sim = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
     assert sim["stop_time_s"] == pytest.approx(17.0, rel=0.05)
     assert sim["stop_distance_m"] == pytest.approx(625.0, rel=0.05)
-    assert s["stop_time_s"] == pytest.approx(sim["stop_time_s"], rel=0.03)
-    assert s["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], rel=0.03)
+    assert s["stop_time_s"] == pytest.approx(sim["stop_time_s"], rel=0.01)
+    assert s["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], rel=0.01)
+    assert s["max_slip_after_1s"] < s["k_c"] and s["time_in_region_s"]["deep"] == 0.0
+    assert s["recorder_lost_frames"] == 0 and s["log_counter_breaks"] == 0
+    stats = json.loads((run_dir / "stats.json").read_text())
+    assert stats["nodes"]["controller"]["samples_by_mode"].get("FAILSAFE", 0) == 0
     trace = np.genfromtxt(run_dir / "trace.csv", delimiter=",", names=True)
-    braking = (trace["time_s"] >= 1.0) & (trace["aircraft_speed_mps"] >= LOW_SPEED_MPS)
-    assert trace["slip"][braking].max() < s["k_c"]
-    if s["scenario"]["plant"]["frame_period_s"] <= 1e-3:
-        assert s["max_slip_after_1s"] < s["k_c"]     # at 1 ms the bound holds down to the cut-off
-    assert s["time_in_region_s"]["deep"] < 0.2     # brief: under the 200 ms that must be annunciated
+    assert not (trace["mode"] == Mode.FAILSAFE).any()       # no MODE=FAILSAFE in any logged reference
 
 
 def test_realtime_messages_at_their_cycle_times(realtime_run):
@@ -118,17 +120,16 @@ def test_realtime_messages_at_their_cycle_times(realtime_run):
     scn = load_scenario(run_dir / "scenario.yaml")
     codec = Codec.load()
     log = read_log(run_dir / "bus.log", codec, scn)
-    scale = scn.plant.frame_period_s / codec.cycle_time_s("PLANT_Speeds")
+    time_scale = json.loads((run_dir / "summary.json").read_text())["time_scale"]
     for name in ("PLANT_Speeds", "CONTROLLER_TorqueRef", "ACTUATOR_Feedback", "PLANT_Diag", "PLANT_SimTime"):
-        ts = np.asarray(log.timestamps[name])
-        period = codec.cycle_time_s(name) * scale
+        ts = np.asarray(log.timestamps[name]) * time_scale      # bus timestamps on the scaled clock
         gaps = np.diff(ts[len(ts) // 10: -len(ts) // 10])   # steady state, away from start and stop
-        assert np.median(gaps) == pytest.approx(period, rel=0.2), name
+        assert np.median(gaps) == pytest.approx(codec.cycle_time_s(name), rel=0.2), name
     stats = json.loads((run_dir / "stats.json").read_text())
     assert 0 < stats["bus"]["share"] < 0.4
     for node in ("plant", "controller", "actuator"):
         st = stats["nodes"][node]
-        assert st["cycles"] > 1000 and "lateness_p99_s" in st and "deadline_misses" in st
+        assert st["cycles"] > 1000 and st["time_scale"] == time_scale and st["realtime_breach"] is None
         assert st["crc_errors"] == 0
 
 
@@ -192,3 +193,70 @@ def test_node_dying_at_startup_is_reported(tmp_path):
     assert "controller node died (exit code 7)" in proc.stderr
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert summary["incomplete"] and "controller node died" in summary["reason"]
+
+
+def _pid_of(node: str, run_dir: Path, timeout_s: float = 120) -> int:
+    """The PID of the rig's `node` process for this run folder (its --stats path names it)."""
+    deadline = time.monotonic() + timeout_s
+    marker = str(run_dir / f"{node}_stats.json")
+    while time.monotonic() < deadline:
+        for p in Path("/proc").iterdir():
+            if p.name.isdigit():
+                try:
+                    args = (p / "cmdline").read_bytes().split(b"\0")
+                except OSError:
+                    continue
+                if f"{node}_node".encode() in args and marker.encode() in args:
+                    return int(p.name)
+        time.sleep(0.05)
+    raise AssertionError(f"no {node} process for {run_dir}")
+
+
+def _stall_plant_mid_landing(run_dir: Path, proc: subprocess.Popen, stall_s: float = 1.0) -> None:
+    """SIGSTOP the plant once the landing is under way, SIGCONT it stall_s of wall time later."""
+    import signal
+    pid = _pid_of("plant", run_dir)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:   # braking frames on the bus
+        if (run_dir / "bus.log").exists() and (run_dir / "bus.log").stat().st_size > 100_000:
+            break
+        time.sleep(0.05)
+    os.kill(pid, signal.SIGSTOP)
+    time.sleep(stall_s)
+    os.kill(pid, signal.SIGCONT)
+
+
+def _stalled_run(tmp_path, *sets):
+    out = tmp_path / "r"
+    proc = subprocess.Popen([sys.executable, "-m", "abs_hil", "run", "--quiet", *SHORT, *sets, "--out", str(out)],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _stall_plant_mid_landing(out, proc)
+        stdout, stderr = proc.communicate(timeout=600)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return proc.returncode, stdout, stderr, json.loads((out / "summary.json").read_text())
+
+
+def test_a_stalled_plant_stops_the_run_and_says_so(tmp_path):
+    """Overrun policy stop (the default): a plant stopped for 1 s of wall time ends the run with a
+    non-zero exit, one error line naming the node and its lateness, and an incomplete summary."""
+    rc, _, stderr, s = _stalled_run(tmp_path)
+    assert rc == 5, stderr
+    assert "Traceback" not in stderr
+    errors = [l for l in stderr.splitlines() if "error:" in l]
+    assert len(errors) == 1, stderr
+    assert "real time not held: plant node woke" in errors[0] and "periods" in errors[0]
+    assert "t_sim" in errors[0] and "clock.time_scale" in errors[0]
+    assert s["incomplete"] and not s["stopped"] and "real time not held" in s["reason"]
+    assert s["realtime_held"] is False and s["realtime_breach"]["node"] == "plant"
+    assert s["realtime_breach"]["lateness_periods"] > s["scenario"]["clock"]["max_lateness_periods"]
+
+
+def test_a_stalled_plant_under_continue_lands_and_says_real_time_was_not_held(tmp_path):
+    rc, stdout, stderr, s = _stalled_run(tmp_path, "--set", "clock.overrun_policy=continue")
+    assert rc == 0, stderr
+    assert s["stopped"] and s["realtime_held"] is False and s["realtime_breach"]["node"] == "plant"
+    assert s["overruns"]["plant"]["lateness_max_s"] >= 0.5      # the stall, in wall time
+    assert "real time NOT HELD" in stdout and "plant" in stdout
