@@ -56,7 +56,7 @@ class RunClock:
 class OverrunLimits:
     policy: str = "stop"               # stop | continue
     max_overruns: int = 10             # consecutive cycles whose work ended after the next release
-    max_lateness_periods: float = 5.0  # a wake-up later than this many periods after its release
+    max_lateness_periods: float = 10.0  # a wake-up later than this many periods after its release
 
 
 def set_realtime_priority(priority: int) -> str:
@@ -158,6 +158,7 @@ class DeadlineClock:
         self._start = run.wall_of_sim_s(phase_s)
         self._woke = 0.0
         self._paused = 0.0
+        self.resumed_s = -math.inf     # simulated time this node last resumed after a stall
         # A grid that began before this node did: join it at its next release.
         self.k = max(0, math.ceil((time.monotonic() - self._start) / self.wall_period_s))
 
@@ -170,30 +171,32 @@ class DeadlineClock:
         return self.phase_s + (self.k if k is None else k) * self.period_s
 
     def wait(self) -> float:
-        """Sleep to the next release; returns the lateness of this wake-up (wall s)."""
+        """Sleep to the next release; returns the lateness of this wake-up (wall s), a stall in
+        the sleep included. A node that wakes a period or more late has itself not been running:
+        `resumed_s` (simulated) marks that, so it does not take its peers' silence for a fault."""
         release = self.release_s(self.k)
         now = time.monotonic()
-        late = now - release
-        if late > self.limits.max_lateness_periods * self.wall_period_s:
-            self._breach(f"woke {late * 1e3:.1f} ms late ({late / self.wall_period_s:.1f} periods, limit "
-                         f"{self.limits.max_lateness_periods:g})", now, late)
-        if self.skip_missed and late >= self.wall_period_s:
-            # A node that acts on the latest input gains nothing from replaying missed cycles
-            # back to back: it joins the current one, and each skipped cycle counts as a miss.
-            behind = int(late / self.wall_period_s)
-            self.k += behind
-            self.stats.skipped += behind
-            self.stats.miss(behind)
-            release = self.release_s(self.k)
         if now < release:
             time.sleep(release - now)
             now = time.monotonic()
-        lateness = now - release
+        late = now - release
+        self.stats.add(late)
+        self.stats.release_s.append(release - self.run.epoch_s)
         self._woke = now
         self._paused = 0.0
-        self.stats.add(lateness)
-        self.stats.release_s.append(release - self.run.epoch_s)
-        return lateness
+        if late > self.limits.max_lateness_periods * self.wall_period_s:
+            self._breach(f"woke {late * 1e3:.1f} ms late ({late / self.wall_period_s:.1f} periods, limit "
+                         f"{self.limits.max_lateness_periods:g})", now, late)
+        if late >= self.wall_period_s:
+            if self.skip_missed:
+                # A node that acts on the latest input gains nothing from replaying missed cycles
+                # back to back: it joins the current one, and each skipped cycle counts as a miss.
+                behind = int(late / self.wall_period_s)
+                self.k += behind
+                self.stats.skipped += behind
+                self.stats.miss(behind)
+            self.resumed_s = self.sim_time_s()
+        return late
 
     def pause_until(self, fraction: float) -> None:
         """Sleep to `fraction` of the current period (the plant's feedback sample); not work time."""

@@ -170,11 +170,17 @@ class E2EReceiver:
     accepted = staticmethod(accepted)
 
     # -- timeout -----------------------------------------------------------------------------
-    def timed_out(self, now_s: float) -> bool:
-        """Whether the last accepted frame is older than ``timeout_cycles`` cycles at ``now_s``."""
+    def timed_out(self, now_s: float, not_before_s: float | None = None) -> bool:
+        """Whether the last accepted frame is older than ``timeout_cycles`` cycles at ``now_s``.
+
+        ``not_before_s``: the receiver itself was not running before this instant (a stall), so the
+        age counts from there at the most.
+        """
         if self._armed_s is None:
             self._armed_s = now_s
         reference = self.last_accepted_s if self.last_accepted_s is not None else self._armed_s
+        if not_before_s is not None:
+            reference = max(reference, not_before_s)
         if now_s - reference > self.timeout_s:
             if not self._in_timeout:
                 self._in_timeout = True

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import math
 import queue
 import resource
 import signal
@@ -61,6 +62,7 @@ class NodeLink:
         # Real time: simulated time on the scaled wall clock. Lock-step: the loop sets now_s.
         self.run = run_clock or RunClock.start(None, 1.0)
         self.now_s = 0.0          # the run's time (simulated s) of this node's current cycle
+        self.resumed_s = -math.inf   # when this node last resumed after a stall of its own (simulated s)
         self.scn = scn
         self.codec = codec
         self.consumes = tuple(consumes)
@@ -119,18 +121,18 @@ class NodeLink:
     def stale(self, name: str, cycles: float) -> bool:
         """No accepted `name` frame for more than `cycles` of this node's frame periods, at now_s.
 
-        Judged at the cycle's scheduled time on the run's clock, so a late wake-up of this node
-        (frames waiting in its socket) is not taken for a silent sender: lateness is the overrun
-        policy's business (abs_hil/clock.py).
+        Judged at the cycle's scheduled time on the run's clock, and never across a stall of this
+        node itself (`resumed_s`): a sender that could not run while this node could not either is
+        not silent. How late the nodes were is the overrun policy's business (abs_hil/clock.py).
         """
         last = self.receivers[name].last_accepted_s
         reference = self._armed_s.setdefault(name, self.now_s) if last is None else last
-        return self.now_s - reference > cycles * self.scn.plant.frame_period_s
+        return self.now_s - max(reference, self.resumed_s) > cycles * self.scn.plant.frame_period_s
 
     def timed_out(self, name: str) -> bool:
         """The E2E timeout of `name` at now_s (counted once per episode, for the status frame)."""
         with self._lock:
-            return self.receivers[name].timed_out(self.now_s)
+            return self.receivers[name].timed_out(self.now_s, not_before_s=self.resumed_s)
 
     def wait_frame(self, name: str, timeout_s: float) -> Frame | None:
         try:
@@ -340,7 +342,7 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
             waiting_since = time.monotonic()
         else:
             clock.wait()
-            link.now_s = clock.sim_time_s()
+            link.now_s, link.resumed_s = clock.sim_time_s(), clock.resumed_s
             frame = link.latest.get(input_name)
         on_cycle(frame, k)
         if k % STATUS_EVERY_CYCLES == 0:

@@ -101,10 +101,19 @@ class SimClock(can.Listener):
 
 class BusFaults:
     """Faults the orchestrator carries out itself: a babbling node (can-utils' cangen flooding
-    unknown, highest- and lowest-priority ids at full rate) and a node killed and restarted."""
+    unknown, highest- and lowest-priority ids) and a node killed and restarted.
 
-    def __init__(self, scn: Scenario, run_dir: Path, start_node):
+    The babblers together send at the bus's own frame rate (8-byte frames at can.bitrate_bps), on
+    the scaled clock: a real 1 Mbit/s bus carries no more than that, while vcan, which has no
+    bitrate, would take frames as fast as a CPU can make them.
+    """
+
+    BABBLE_FRAME_BITS = 130     # an 8-byte standard frame with worst-case bit stuffing
+
+    def __init__(self, scn: Scenario, run_dir: Path, start_node, time_scale: float = 1.0):
         self.faults = [f for f in scn.faults if f.kind in ("babble", "kill")]
+        babblers = 2
+        self.babble_gap_ms = babblers * self.BABBLE_FRAME_BITS / scn.can.bitrate_bps / time_scale * 1e3
         self.channel, self.run_dir, self.start_node = scn.can.channel, run_dir, start_node
         self.state = {id(f): "pending" for f in self.faults}
         self.babblers: list[subprocess.Popen] = []
@@ -120,7 +129,8 @@ class BusFaults:
                 if f.kind == "babble":
                     for can_id in ("000", "7FF"):   # unknown ids: the highest and the lowest priority
                         self.babblers.append(subprocess.Popen(
-                            ["cangen", self.channel, "-g", "0", "-I", can_id, "-L", "8", "-D", "r", "-p", "1"],
+                            ["cangen", self.channel, "-g", f"{self.babble_gap_ms:.4f}", "-I", can_id, "-L", "8",
+                             "-D", "r", "-p", "1"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
                 else:
                     self.killed.add(f.node)
@@ -216,7 +226,7 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
         return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=open(run_dir / f"{tag}.out", "w"),
                                 stderr=subprocess.STDOUT)
 
-    bus_faults = BusFaults(scn, run_dir, start_node)
+    bus_faults = BusFaults(scn, run_dir, start_node, scale)
     try:
         for node in NODES:
             procs[node] = start_node(node)

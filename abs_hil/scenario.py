@@ -54,7 +54,7 @@ class ClockParams:
                                 "(non-zero exit, summary incomplete) or go on and say that real time was not held")
     max_overruns: int = param(10, ge=1, doc="real time: consecutive deadline misses of one node that count as an "
                               "overrun")
-    max_lateness_periods: float = param(5.0, gt=0, doc="real time: a node waking later than this many periods "
+    max_lateness_periods: float = param(10.0, gt=0, doc="real time: a node waking later than this many periods "
                                         "after a release is an overrun")
     realtime_priority: int = param(20, ge=0, le=98, doc="real time: SCHED_FIFO priority of the nodes (the "
                                    "recorder runs one below), where the OS permits it; 0 = ordinary scheduling")

@@ -90,6 +90,7 @@ def run(scn, codec, args) -> dict:
                 # arrived by then, and integrating t_k -> t_k+1 still ends before the next release.
                 clock.pause_until(scn.clock.feedback_sample)
                 link.now_s = clock.sim_time_s() + scn.clock.feedback_sample * period
+                link.resumed_s = clock.resumed_s
                 fb = link.latest.get("ACTUATOR_Feedback")
                 if fb is not None:
                     torque = fb.signals["TORQUE_MEAS"]   # held when feedback stops coming

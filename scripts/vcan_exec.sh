@@ -9,6 +9,7 @@
 # Guest stdout -> our stdout, CMD's stderr -> our stderr. Stdin reaches CMD only when it is a
 # terminal (interactive use: the guest console is then that terminal); otherwise CMD gets /dev/null.
 # Env: ABS_HIL_UML_TIMEOUT_S (default 1800) bounds the guest; ABS_HIL_UML_MEM (default 2G);
+#      ABS_HIL_UML_NICE (default -10, as root) is the guest's host niceness;
 #      ABS_HIL_UML_DEBUG=1 shows the kernel log and keeps the generated files.
 set -euo pipefail
 
@@ -198,6 +199,12 @@ trap 'on_signal HUP 1' HUP
 
 uml_env=()
 [ -z "$UML_SHIM" ] || uml_env+=("LD_PRELOAD=$UML_SHIM")
+# The guest's one CPU is the rig's target CPU: as root, give it precedence over the host's other
+# work (a host process hogging a core would otherwise stall every node in the guest at once).
+nice_cmd=()
+uml_nice=${ABS_HIL_UML_NICE:--10}
+[[ $uml_nice =~ ^-?[0-9]+$ ]] || die "ABS_HIL_UML_NICE must be an integer niceness, got '$uml_nice'" 2
+[ "$(id -u)" = 0 ] && [ "$uml_nice" != 0 ] && nice_cmd=(nice -n "$uml_nice")
 # UML backs guest RAM with a sparse file on /dev/shm when that is tmpfs; a small /dev/shm
 # (containers: 64M) would crash the guest once it uses more, so fall back to /tmp then.
 shm_kb=$(df -Pk /dev/shm 2>/dev/null | awk 'NR == 2 { print $4 }')
@@ -217,7 +224,7 @@ fi
 # (terminal access); its helper processes are killed by cleanup. The subshell (its stderr to
 # /dev/null) swallows bash's "Aborted"/"Killed" notice when UML dies of a signal.
 (
-    env "${uml_env[@]}" timeout --foreground -k 10 "$timeout_s" "$UML_BIN" "${kargs[@]}" \
+    env "${uml_env[@]}" "${nice_cmd[@]}" timeout --foreground -k 10 "$timeout_s" "$UML_BIN" "${kargs[@]}" \
         </dev/null 3<&3 >"$run/out" 2>"$run/err"
     exit $?
 ) 2>/dev/null &

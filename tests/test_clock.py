@@ -157,3 +157,21 @@ def test_verdict_names_the_first_breach_in_wall_time_not_in_file_order():
     first = {"realtime_breach": {"node": "plant", "what": "stalled", "wall_time_s": 12.4}}
     v = realtime_verdict(scn, {"actuator": late, "plant": first}, None)
     assert v["realtime_breach"]["node"] == "plant"
+
+
+def test_a_stall_during_the_sleep_counts_as_lateness_and_marks_the_resume(fake):
+    stats = LatenessStats()
+    run = RunClock.start(epoch_s=fake.t, time_scale=0.1)
+    clock = DeadlineClock(0.001, stats, run, skip_missed=True, limits=OverrunLimits("continue", 10, 10.0))
+    clock.wait()
+    clock.end_cycle()
+    assert clock.resumed_s == -float("inf")
+    fake.work_s = 0.035               # the next sleep wakes 35 ms (3.5 wall periods) late
+    late = clock.wait()
+    assert late == pytest.approx(0.035)
+    assert clock.k == 4 and stats.skipped == 3      # joined the current cycle
+    assert clock.resumed_s == pytest.approx(0.004)  # peers are judged from here, not across the stall
+    fake.work_s = 0.2                 # 20 periods late: beyond the limit
+    clock.end_cycle()
+    clock.wait()
+    assert stats.breach is not None and "periods, limit 10" in stats.breach["what"]

@@ -198,3 +198,14 @@ def test_receiver_on_encoded_frames():
     assert states[11] is S.OK and states[12] is S.REPEATED
     assert rx.frames_lost == 2 and rx.counts[S.CRC_ERROR] == 1 and rx.counts[S.REPEATED] == 1
     assert not rx.timed_out(t + 0.001)
+
+
+def test_timeout_age_counts_at_most_from_the_receivers_own_resume():
+    """A receiver stalled itself does not time out a sender for the same stall."""
+    rx = E2EReceiver("PLANT_Speeds", 0.001, timeout_cycles=3)
+    rx.check(frame(0), 1.000)
+    assert rx.timed_out(1.010) is True                       # 10 cycles of silence
+    rx2 = E2EReceiver("PLANT_Speeds", 0.001, timeout_cycles=3)
+    rx2.check(frame(0), 1.000)
+    assert rx2.timed_out(1.010, not_before_s=1.009) is False  # it resumed 1 cycle ago
+    assert rx2.timed_out(1.013, not_before_s=1.009) is True   # and gives the sender 3 cycles, no more
