@@ -27,7 +27,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import platform
 import queue
 import shutil
 import subprocess
@@ -40,6 +39,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from .stamp import in_uml, machine_info
 from .busload import frame_bits_worst_case
 
 SCHEMA = "abs-hil-bench/1"
@@ -117,41 +117,6 @@ def percentiles(samples: Iterable[float]) -> dict:
 
 def _spread_of(runs: Sequence[dict], key: str, unit: str = "") -> dict:
     return spread((r.get(key) for r in runs), unit)
-
-
-# -- the machine -----------------------------------------------------------------------------------
-
-def in_uml() -> bool:
-    return os.environ.get("ABS_HIL_IN_UML") == "1"
-
-
-def _cpuinfo_model(path: str = "/proc/cpuinfo") -> str:
-    try:
-        for line in Path(path).read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
-def machine_info() -> dict:
-    """CPU model and cores, Python, OS. Inside the UML guest /proc/cpuinfo says "UML": the host's
-    model and core count come from ABS_HIL_HOST_CPU / ABS_HIL_HOST_CORES (`make bench` sets them)."""
-    uml = in_uml()
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    info = {
-        "cpu_model": os.environ.get("ABS_HIL_HOST_CPU") or _cpuinfo_model(),
-        "cores": int(os.environ.get("ABS_HIL_HOST_CORES") or os.cpu_count() or 1),
-        "python": platform.python_version(),
-        "python_implementation": platform.python_implementation(),
-        "os": f"{platform.system()} {platform.release()}",
-        "environment": "UML guest" if uml else "native",
-    }
-    if uml:
-        info["guest_cpus"] = cpus
-        info["guest_cpu_model"] = _cpuinfo_model()
-    return info
 
 
 def vcan_up(channel: str = "vcan0") -> bool:

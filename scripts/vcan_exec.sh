@@ -80,6 +80,9 @@ for d in /usr/local/sbin /usr/sbin /sbin; do   # ip, insmod for CMD too
     [[ :$guest_path: == *:$d:* ]] || guest_path=$guest_path:$d
 done
 env_args+=("PATH=$guest_path" "HOME=${HOME:-/root}" "PWD=$PWD" "ABS_HIL_IN_UML=1")
+# The guest's /proc/cpuinfo says "UML": results are stamped with the host's CPU and cores.
+env_args+=("ABS_HIL_HOST_CPU=$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -n 1)"
+           "ABS_HIL_HOST_CORES=$(nproc)")
 
 # ---- console wiring
 # UML sets O_NONBLOCK|O_ASYNC on the fds it is given and never clears them: on our own stdout
