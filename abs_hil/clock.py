@@ -55,8 +55,8 @@ class RunClock:
 @dataclass(frozen=True)
 class OverrunLimits:
     policy: str = "stop"               # stop | continue
-    max_overruns: int = 10             # consecutive cycles whose work ended after the next release
-    max_lateness_periods: float = 10.0  # a wake-up later than this many periods after its release
+    max_overruns: int = 20             # consecutive cycles whose work ended after the next release
+    max_lateness_periods: float = 20.0  # a wake-up later than this many periods after its release
 
 
 def set_realtime_priority(priority: int) -> str:

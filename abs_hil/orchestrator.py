@@ -8,6 +8,8 @@ decoded log afterwards, never from a node's memory.
 from __future__ import annotations
 
 import json
+import os
+import shlex
 import signal
 import socket
 import subprocess
@@ -223,6 +225,10 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
         tag = f"{node}-restart{starts[node] - 1}" if restart else node
         cmd = _node_cmd(node, scenario_path, run_dir, epoch, scale, (node_args or {}).get(node, []))
         cmd[cmd.index("--stats") + 1] = str(run_dir / f"{tag}_stats.json")
+        # A tracer or profiler around each node, e.g. ABS_HIL_NODE_WRAPPER='strace -c -f -o {out}.strace'
+        wrapper = os.environ.get("ABS_HIL_NODE_WRAPPER")
+        if wrapper:
+            cmd = shlex.split(wrapper.format(out=run_dir / tag)) + cmd
         return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=open(run_dir / f"{tag}.out", "w"),
                                 stderr=subprocess.STDOUT)
 

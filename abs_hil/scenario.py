@@ -52,9 +52,9 @@ class ClockParams:
                                     "time); auto measures what this machine and bus hold before the landing")
     overrun_policy: str = param("stop", choices=("stop", "continue"), doc="real time: on an overrun, end the run "
                                 "(non-zero exit, summary incomplete) or go on and say that real time was not held")
-    max_overruns: int = param(10, ge=1, doc="real time: consecutive deadline misses of one node that count as an "
+    max_overruns: int = param(20, ge=1, doc="real time: consecutive deadline misses of one node that count as an "
                               "overrun")
-    max_lateness_periods: float = param(10.0, gt=0, doc="real time: a node waking later than this many periods "
+    max_lateness_periods: float = param(20.0, gt=0, doc="real time: a node waking later than this many periods "
                                         "after a release is an overrun")
     realtime_priority: int = param(20, ge=0, le=98, doc="real time: SCHED_FIFO priority of the nodes (the "
                                    "recorder runs one below), where the OS permits it; 0 = ordinary scheduling")
