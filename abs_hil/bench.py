@@ -39,7 +39,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .stamp import in_uml, machine_info
+from .stamp import commit, in_uml, machine_info
 from .busload import frame_bits_worst_case
 
 SCHEMA = "abs-hil-bench/1"
@@ -791,7 +791,9 @@ def render_markdown(results: dict) -> str:
          f"Machine: {m['cpu_model']}, {m['cores']} cores"
          + (f"; run in a UML guest ({m.get('guest_cpus')} CPU, {m['os']})" if m["environment"] == "UML guest"
             else f"; {m['os']}")
-         + f". Python {m['python']} ({m['python_implementation']}). {results['created']}.", "",
+         + f". Python {m['python']} ({m['python_implementation']}). Commit {results.get('commit', 'unknown')}, "
+           f"{results['created']}. Absolute times on machines of this kind vary about 3x from day to day: "
+           "compare figures of one run with each other.", "",
          f"Every cell: median (min–max) over n repeats: models, codec and platform n = {rep['micro']}, "
          f"in-process landing n = {rep['landing']}, every bus run n = {rep['bus']}. "
          f"Whole bench: {results['elapsed_s']:.0f} s.", ""]
@@ -1019,6 +1021,7 @@ def run_bench(cfg: BenchConfig, stream=None, profile: bool = False) -> dict:
         "schema": SCHEMA,
         "created": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         "machine": machine_info(),
+        "commit": commit(),
         "repeats": {"micro": cfg.micro_repeats, "landing": cfg.landing_repeats, "bus": cfg.bus_repeats},
         "config": {k: (str(v) if isinstance(v, Path) else v) for k, v in dataclasses.asdict(cfg).items()},
         "results": res,

@@ -18,6 +18,7 @@ from .faults import FaultParams
 from .calibration import resolve_time_scale
 from .orchestrator import run_rig
 from .runfolder import write_json
+from .stamp import stamp, stamp_line
 from .scenario import Scenario
 
 ONSET_S = 5.0        # every fault starts here (mid-braking, about 53 m/s)
@@ -137,7 +138,8 @@ def run_campaign(scn: Scenario, out_dir: Path, only: list[str] | None = None) ->
         row = judge(name, kind, faults, run_dir, summary, base_summary, period)
         rows.append(row)
         print(f"  {'pass' if row['pass'] else 'FAIL'}  {name}: {_cells(row)[2:]}", flush=True)
-    result = {"scenario": scn.name, "frame_period_s": period, "onset_s": ONSET_S,
+    result = {"scenario": scn.name, "frame_period_s": period, "onset_s": ONSET_S, "stamp": stamp(),
+              "time_scale": scale.value, "time_scale_reason": scale.line,
               "fault_free": {k: base_summary[k] for k in ("stopped", "stop_time_s", "stop_distance_m",
                                                           "max_slip_after_1s")},
               "fault_free_events": len(base_summary.get("events", [])),
@@ -167,6 +169,8 @@ def markdown(result: dict) -> str:
     lines = [f"# Fault-injection matrix: {result['scenario']}, ABLF, real time, "
              f"{result['frame_period_s'] * 1e3:.0f} ms frames",
              "",
+             *([stamp_line(result["stamp"]), f"Every row at {result['time_scale_reason']}.", ""]
+               if "stamp" in result else []),
              f"Fault-free: {ff['stop_time_s']:.2f} s, {ff['stop_distance_m']:.1f} m, max slip after 1 s "
              f"{ff['max_slip_after_1s']:.3f}. Every fault starts at t = {result['onset_s']} s.",
              f"The fault-free run itself shows {result.get('fault_free_events', 0)} annunciations (E2E timeouts "

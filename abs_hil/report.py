@@ -15,6 +15,7 @@ import numpy as np
 
 from .figures import Run, draw_all
 from .runfolder import write_json
+from .stamp import stamp, stamp_line
 from .summary import SETTLE_S, region_times_s
 
 # Table 3 and Section 5.2 of the paper.
@@ -128,6 +129,10 @@ def assess(run: Run) -> dict:
         "controller": s["controller"],
         "actuator": s.get("actuator"),
         "source": s.get("source"),
+        "clock": s.get("clock"),
+        "time_scale": s.get("time_scale"),
+        "realtime_held": s.get("realtime_held"),
+        "recorder_lost_frames": s.get("recorder_lost_frames"),
         "run_dir": str(run.path) if run.path else None,
         "stopped": bool(s.get("stopped", False)),
         "reason": s.get("reason", ""),
@@ -170,6 +175,7 @@ def build_report(ablf: Run, pbm: Run, scenario_name: str, commit: str | None = N
         "scenario": scenario_name,
         "commit": commit if commit is not None else git_commit(),
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "stamp": stamp(),
         "criteria": dict(CRITERIA),
         "ablf": a,
         "pbm": p,
@@ -186,6 +192,17 @@ def build_report(ablf: Run, pbm: Run, scenario_name: str, commit: str | None = N
         },
         "differs_from_paper_scenario": differs,
     }
+
+
+def _how(row: dict) -> str:
+    """How a row's landing ran: in-process, lock-step, or real time at its scale (held or not)."""
+    how = f"{row['source']} run, {row['actuator']} actuator"
+    if row.get("time_scale") is not None:
+        held = "held" if row.get("realtime_held") else "NOT held"
+        how += f", real time at time scale {row['time_scale']:g} ({held})"
+    elif row.get("clock") == "lockstep":
+        how += ", lock-step"
+    return how
 
 
 def _yn(v: bool) -> str:
@@ -242,9 +259,9 @@ def report_markdown(rep: dict, figures: list[tuple[str, str]]) -> str:
     out = [
         f"# Table 3: ABLF vs PBM, scenario `{rep['scenario']}`",
         "",
-        f"Commit `{rep['commit']}`, {rep['created']}. "
-        f"ABLF: {a['source']} run, {a['actuator']} actuator ({a['run_dir']}); "
-        f"PBM: {p['source']} run, {p['actuator']} actuator ({p['run_dir']}).",
+        stamp_line(rep["stamp"]) if "stamp" in rep else f"Commit `{rep['commit']}`, {rep['created']}.",
+        "",
+        f"ABLF: {_how(a)} ({a['run_dir']}); PBM: {_how(p)} ({p['run_dir']}).",
         "",
     ]
     for row in (a, p):
