@@ -8,7 +8,7 @@ CONTROLLER ?= ablf
 SET        ?=
 PYTEST_ARGS ?=
 
-.PHONY: venv test unit integration sim hil compare shell clean faults bench
+.PHONY: venv test unit integration sim hil compare shell clean faults bench docs
 
 venv: $(STAMP)
 
@@ -56,3 +56,16 @@ faults: $(STAMP)
 bench: $(STAMP)
 	ABS_HIL_HOST_CPU="$$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -n 1)" ABS_HIL_HOST_CORES="$$(nproc)" \
 	scripts/vcan_exec.sh $(PY) -m abs_hil bench
+
+## docs: regenerate the committed results from runs on this machine, each stamped with commit, machine
+## and date: docs/paper (make compare), docs/faults.md (make faults), docs/cycle-cost.md (cycle cost)
+DOCS_RUNS := runs/docs
+docs: $(STAMP)
+	rm -rf $(DOCS_RUNS) && mkdir -p $(DOCS_RUNS)
+	scripts/vcan_exec.sh $(PY) -m abs_hil compare $(SCENARIO) --quiet --out $(DOCS_RUNS)/compare $(SET)
+	rm -rf docs/paper && mkdir -p docs/paper
+	cp -r $(DOCS_RUNS)/compare/report.md $(DOCS_RUNS)/compare/report.json $(DOCS_RUNS)/compare/figures docs/paper/
+	scripts/vcan_exec.sh $(PY) scripts/cycle_cost.py $(DOCS_RUNS)/cycle-cost
+	cp $(DOCS_RUNS)/cycle-cost/cycle_cost.md docs/cycle-cost.md
+	scripts/vcan_exec.sh $(PY) -m abs_hil faults $(SCENARIO) --out $(DOCS_RUNS)/faults $(SET)
+	cp $(DOCS_RUNS)/faults/faults.md docs/faults.md

@@ -52,6 +52,9 @@ class _Listener(can.Listener):
                 self.link.deliver(m)
 
     def on_error(self, exc: Exception) -> None:
+        # python-can keeps its receive loop going after this: count every error, or a bug in
+        # decoding or in the fault path would be silent frame loss.
+        self.link.receive_errors += 1
         self.link.bus_error = exc
 
 
@@ -87,7 +90,8 @@ class NodeLink:
         self.cycles_run = 0   # first `stale` query: its reference before any frame
         self.unknown_frames = 0
         self.send_errors = 0
-        self.bus_error: Exception | None = None
+        self.bus_error: Exception | None = None    # the last receive error
+        self.receive_errors = 0
         self.lateness = LatenessStats()
         self._lock = threading.Lock()
         self.rx_faults, self.tx_faults = fault_paths(scn.faults, node, codec, lambda: self.sim_time_s,
@@ -199,7 +203,8 @@ class NodeLink:
             lost = sum(r.frames_lost for r in self.receivers.values())
         return {"node": self.node, "clock": self.scn.clock.mode, "frames_sent": dict(self.sent),
                 "frames_received": dict(self.received), "unknown_frames": self.unknown_frames,
-                "send_errors": self.send_errors, "bus_error": str(self.bus_error or ""),
+                "send_errors": self.send_errors, "bus_error": repr(self.bus_error) if self.bus_error else "",
+                "receive_errors": self.receive_errors,
                 "crc_errors": crc, "counter_errors": seq,
                 "frames_lost": lost, "e2e": e2e, "faults_injected": self._injected(),
                 **self.lateness.summary(), **self.cycle_costs(), **extra}

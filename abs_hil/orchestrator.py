@@ -334,6 +334,10 @@ def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reas
     lost = {name: n - log.frames[name] for name, n in sent.items() if n > log.frames[name]}
     if reason == "stopped" and not log.stopped:
         reason = f"plant ended in state {log.end_state}"
+    errors = {n: st["receive_errors"] for n, st in nodes.items() if st.get("receive_errors")}
+    if reason == "stopped" and errors:
+        reason = (f"receive errors in the nodes ({', '.join(f'{n} {k}' for n, k in errors.items())}; "
+                  f"last: {next(nodes[n]['bus_error'] for n in errors)}): frames were dropped unseen")
     if reason == "stopped" and lost:
         reason = (f"the recorder lost {sum(lost.values())} of {sum(sent.values())} frames the nodes sent "
                   f"({', '.join(f'{k} {v}' for k, v in sorted(lost.items()))}); the log is incomplete")

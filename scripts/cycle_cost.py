@@ -24,6 +24,8 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(HERE))
+from abs_hil.stamp import stamp, stamp_line  # noqa: E402  (this checkout's, whatever the others are)
 SPEEDS_MPS = (6.0, 12.0)           # two landings: ~1.6 s and ~3.3 s of braking
 ROLES = {"plant_node": "plant", "controller_node": "controller", "actuator_node": "actuator",
          "abs_hil": "orchestrator + recorder"}
@@ -103,9 +105,7 @@ def main(argv: list[str]) -> int:
     out = Path(argv[0])
     out.mkdir(parents=True, exist_ok=True)
     checkouts = dict(a.split("=", 1) for a in argv[1:]) or {"after": str(HERE)}
-    sys.path.insert(0, str(HERE))
     from abs_hil.bench import _ring_us
-    from abs_hil.stamp import stamp
     result = {"stamp": stamp(), "bare_round_us": sorted(_ring_us(3, 300, 5))}
     for label, checkout in checkouts.items():
         runs = {}
@@ -124,19 +124,30 @@ def main(argv: list[str]) -> int:
             "runs": {str(k): v for k, v in runs.items()},
         }
     (out / "cycle_cost.json").write_text(json.dumps(result, indent=2) + "\n")
+    md = markdown(result, list(checkouts))
+    (out / "cycle_cost.md").write_text(md)
+    print(md, end="")
+    return 0
+
+
+def markdown(result: dict, labels: list[str]) -> str:
     bare = result["bare_round_us"][len(result["bare_round_us"]) // 2]
-    print(f"bare frame round, three processes over vcan0: {bare:.0f} us (median of 5)")
-    print("| checkout | lock-step cycle (wall) | x bare round | context switches per cycle (vol. / invol., all processes) "
-          "| system calls per cycle: plant / controller / actuator / orchestrator + recorder |")
-    print("|---|---|---|---|---|")
-    for label in checkouts:
+    lines = ["# Cost of one lock-step cycle in system calls and context switches", "",
+             stamp_line(result["stamp"]), "",
+             f"A bare frame round three processes over vcan0 (the three hops of a cycle, nothing else): "
+             f"{bare:.0f} us (median of 5 x 300 rounds). Per cycle, from two lock-step landings "
+             f"({SPEEDS_MPS[0]:g} and {SPEEDS_MPS[1]:g} m/s) differenced (`scripts/cycle_cost.py`):", "",
+             "| checkout | lock-step cycle (wall) | x bare round | context switches, all processes (voluntary / "
+             "involuntary) | system calls: plant / controller / actuator / orchestrator + recorder |",
+             "|---|---|---|---|---|"]
+    for label in labels:
         r = result[label]
         sc = r["syscalls_per_cycle"]
-        print(f"| {label} | {r['cycle_wall_us']:.0f} us | {r['cycle_wall_us'] / bare:.1f}x | "
-              f"{r['voluntary_ctx_per_cycle']:.1f} / {r['involuntary_ctx_per_cycle']:.2f} | "
-              + " / ".join(f"{sc.get(k, 0):.1f}" for k in ("plant", "controller", "actuator",
-                                                            "orchestrator + recorder")) + " |")
-    return 0
+        lines.append(f"| {label} | {r['cycle_wall_us']:.0f} us | {r['cycle_wall_us'] / bare:.1f}x | "
+                     f"{r['voluntary_ctx_per_cycle']:.1f} / {r['involuntary_ctx_per_cycle']:.2f} | "
+                     + " / ".join(f"{sc.get(k, 0):.1f}" for k in ("plant", "controller", "actuator",
+                                                                   "orchestrator + recorder")) + " |")
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

@@ -59,3 +59,28 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     cycles = log.frames["PLANT_Speeds"]
     assert cycles == pytest.approx(sim["stop_time_s"] / scn.plant.frame_period_s, abs=2)
     assert log.frames["CONTROLLER_TorqueRef"] == cycles == log.frames["ACTUATOR_Feedback"]
+
+
+def test_an_error_in_the_receive_path_is_counted_not_silent(monkeypatch):
+    """python-can's Notifier goes on after a listener's error: the link counts it and reports it."""
+    import time
+
+    from abs_hil.node import NodeLink
+    scn = load_scenario(None, ["can.interface=virtual", "can.channel=abs-hil-rx-error", "clock.mode=lockstep"])
+    codec = Codec.load()
+    link = NodeLink("controller", scn, codec, ("PLANT_Speeds",))
+    try:
+        def broken(msg):
+            raise ValueError("decoder bug")
+        monkeypatch.setattr(link.codec, "decode", broken)
+        with can.Bus(interface="virtual", channel="abs-hil-rx-error") as tx:
+            msg = codec.encoder("PLANT_Speeds").encode({"AIRCRAFT_SPEED": 50.0, "WHEEL_SPEED": 130.0})
+            tx.send(msg)
+            tx.send(msg)
+            deadline = time.monotonic() + 5
+            while link.receive_errors < 2 and time.monotonic() < deadline:
+                time.sleep(0.01)
+    finally:
+        link.close()
+    stats = link.stats()
+    assert stats["receive_errors"] == 2 and "decoder bug" in stats["bus_error"]

@@ -1,0 +1,54 @@
+"""The bus run's summary says when its log or its nodes lost frames (no bus needed: a written log)."""
+
+import json
+
+import can
+
+from abs_hil.codec import Codec
+from abs_hil.landing import LandingState
+from abs_hil.orchestrator import bus_summary
+from abs_hil.scenario import load_scenario
+
+
+def _log(path, codec, speeds: int):
+    """A tiny landing as a candump log: SIM_TIME, `speeds` speed frames, then STOPPED."""
+    with can.Logger(str(path)) as log:
+        t = 1000.0
+        enc = codec.encoder
+        for k in range(speeds):
+            if k % 10 == 0:
+                log(_at(enc("PLANT_SimTime").encode({"SIM_TIME": k * 1e-3, "LANDING_STATE": LandingState.BRAKING}), t))
+            log(_at(enc("PLANT_Speeds").encode({"AIRCRAFT_SPEED": 10.0, "WHEEL_SPEED": 30.0}), t))
+            t += 1e-3
+        log(_at(enc("PLANT_SimTime").encode({"SIM_TIME": speeds * 1e-3, "LANDING_STATE": LandingState.STOPPED}), t))
+        log(_at(enc("PLANT_Diag").encode({"SLIP": 0.1, "MU": 0.5, "DISTANCE": 1.0, "REGION": 0, "STATUS": 0}), t))
+
+
+def _at(msg, t):
+    msg.timestamp = t
+    return msg
+
+
+def _run(tmp_path, plant_stats: dict):
+    scn = load_scenario(None, ["clock.mode=lockstep"])
+    codec = Codec.load()
+    _log(tmp_path / "bus.log", codec, speeds=50)
+    (tmp_path / "plant_stats.json").write_text(json.dumps(plant_stats))
+    return bus_summary(scn, codec, tmp_path, tmp_path / "bus.log", "stopped", 1.0)
+
+
+def test_a_complete_log_stands(tmp_path):
+    s = _run(tmp_path, {"frames_sent": {"PLANT_Speeds": 50, "PLANT_SimTime": 6, "PLANT_Diag": 1}})
+    assert s["stopped"] and s["recorder_lost_frames"] == 0 and s["reason"] == "stopped"
+
+
+def test_frames_the_nodes_sent_but_the_log_lacks_make_the_run_incomplete(tmp_path):
+    s = _run(tmp_path, {"frames_sent": {"PLANT_Speeds": 53, "PLANT_SimTime": 6, "PLANT_Diag": 1}})
+    assert not s["stopped"] and s["incomplete"] and s["recorder_lost_frames"] == 3
+    assert "recorder lost 3 of 60 frames" in s["reason"] and "PLANT_Speeds 3" in s["reason"]
+
+
+def test_receive_errors_in_a_node_make_the_run_incomplete(tmp_path):
+    s = _run(tmp_path, {"frames_sent": {"PLANT_Speeds": 50, "PLANT_SimTime": 6, "PLANT_Diag": 1},
+                        "receive_errors": 4, "bus_error": "ValueError('decoder bug')"})
+    assert s["incomplete"] and "receive errors in the nodes (plant 4" in s["reason"] and "decoder bug" in s["reason"]
