@@ -980,7 +980,8 @@ def target_notes(res: dict, targets: list[dict]) -> list[str]:
                 f"{name}: {_f(t['value'], t['unit'])}. Bound: one period must hold the three hops ({platform}), "
                 "the recorder's receives and every node's sleep and wake-up on one guest CPU: at 1 ms they do "
                 "not fit and the nodes fall behind, at 5 ms they fit (table above). Would move: a native kernel "
-                "with vcan, or the longer period the guest uses by default (clock.uml_frame_period_s = 5 ms).")
+                "with vcan; or, keeping the paper's 1 ms, a slower clock (clock.time_scale, auto by default: "
+                "README, 'Real time on any machine').")
         elif "lateness" in name:
             notes.append(f"{name}: {_f(t['value'], t['unit'])}: the same bound as the misses; a node that falls "
                          "behind is late by the backlog, seconds by the end of the landing.")

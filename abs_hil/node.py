@@ -334,17 +334,18 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
                               limits=overrun_limits(scn), node=link.node, landing_time=lambda: link.sim_time_s)
     k = 0
     link.begin_cycles()
-    waiting_since = time.monotonic()
+    poll_s, idle_polls = 0.05, 0     # lock-step: waits without a frame, counted (no clock read per frame)
     while not landing_over(link):
         if lockstep:
             link.now_s = k * period_s
-            frame = link.wait_frame(input_name, 0.05)
+            frame = link.wait_frame(input_name, poll_s)
             if frame is None:
-                if time.monotonic() - waiting_since > scn.clock.frame_timeout_s:
+                idle_polls += 1
+                if idle_polls * poll_s > scn.clock.frame_timeout_s:
                     raise NodeFailure(f"lock-step: no {input_name} frame within {scn.clock.frame_timeout_s} s",
                                       link.stats(exit_reason="peer lost"))
                 continue
-            waiting_since = time.monotonic()
+            idle_polls = 0
         else:
             clock.wait()
             link.now_s, link.resumed_s = clock.sim_time_s(), clock.resumed_s

@@ -78,7 +78,7 @@ def syscalls_by_role(path: Path) -> dict:
             r = re.search(r"= (\d+)\s*$", line)
             if r:
                 parent[r.group(1)] = tid
-        if name == "execve" and "= 0" in line:
+        if name == "execve":          # (its result may come on a later "resumed" line)
             for key, value in ROLES.items():
                 if f'"{key}"' in line:
                     role[tid] = value
