@@ -7,7 +7,6 @@ every number is taken from the runs' summaries or computed from their traces her
 from __future__ import annotations
 
 import os
-import subprocess
 import time
 from pathlib import Path
 
@@ -15,7 +14,7 @@ import numpy as np
 
 from .figures import Run, draw_all
 from .runfolder import write_json
-from .stamp import stamp, stamp_line
+from .stamp import commit as git_commit, stamp, stamp_line
 from .summary import SETTLE_S, region_times_s
 
 # Table 3 and Section 5.2 of the paper.
@@ -43,16 +42,6 @@ CRITERIA = {
                   f"and max |μ − μ*| over the window < {MU_MAX_TOL:g}"),
     "only_healthy_light": f"time with λ > k_c after t = {SETTLE_S:g} s (to the stop, no speed cut) is 0",
 }
-
-
-def git_commit(cwd: str | Path | None = None) -> str:
-    cwd = Path(cwd) if cwd is not None else Path(__file__).resolve().parent.parent
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=cwd, capture_output=True, text=True,
-                             timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else "unknown"
 
 
 # Keys that may differ from scenarios/paper.yaml without leaving the paper's experiment.
