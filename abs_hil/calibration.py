@@ -88,6 +88,17 @@ BREACH_KEYS = ("cycles", "deadline_misses", "skipped_cycles", "max_consecutive_m
                "lateness_sim_p99_s", "lateness_sim_max_s", "lateness_p99_s", "lateness_max_s", "exec_p99_s")
 
 
+def fault_reactions(nodes: dict[str, dict]) -> str:
+    """The fail-safe reactions that change the braking (controller FAILSAFE, actuator safe ramp), if any."""
+    parts = []
+    for n, st in sorted(nodes.items()):
+        if st.get("samples_by_mode", {}).get("FAILSAFE"):
+            parts.append(f"{n} FAILSAFE {st['samples_by_mode']['FAILSAFE']} samples")
+        if st.get("safe_ramp_cycles"):
+            parts.append(f"{n} safe ramp {st['safe_ramp_cycles']} cycles")
+    return ", ".join(parts)
+
+
 def realtime_verdict(scn: Scenario, nodes: dict[str, dict], time_scale: TimeScale | None) -> dict:
     """summary.json's real-time keys: held or not, the scale and why, and overruns per node."""
     if scn.clock.mode != "realtime":
@@ -95,6 +106,19 @@ def realtime_verdict(scn: Scenario, nodes: dict[str, dict], time_scale: TimeScal
                 "time_scale_reason": time_scale.line if time_scale else "lock-step", "overruns": {}}
     breaches = sorted((st["realtime_breach"] for st in nodes.values() if st.get("realtime_breach")),
                       key=lambda b: b["wall_time_s"])   # the first one is the cause, the rest may follow
+    if not breaches and not scn.faults:
+        reaction = fault_reactions(nodes)
+        if reaction:
+            # No fault was injected, yet a node reacted as to one: a peer's frames stopped for
+            # longer than its timeout while the reacting node itself ran on time. That is a node
+            # stalled alone, under the lateness limit but not under its peers' timeouts.
+            late = max(nodes, key=lambda n: nodes[n].get("lateness_max_s") or 0.0)
+            st = nodes[late]
+            periods = (st.get("lateness_max_s") or 0.0) * st.get("time_scale", 1.0) / scn.plant.frame_period_s
+            breaches = [{"node": late, "sim_time_s": None, "wall_time_s": None,
+                         "lateness_s": st.get("lateness_max_s"), "lateness_periods": periods,
+                         "what": f"stalled its peers into fault reactions without a fault ({reaction}; its longest "
+                                 f"lateness {(st.get('lateness_max_s') or 0.0) * 1e3:.1f} ms, {periods:.1f} periods)"}]
     return {"realtime_held": not breaches,
             "time_scale": time_scale.value if time_scale else None,
             "time_scale_reason": time_scale.line if time_scale else "",

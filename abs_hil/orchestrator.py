@@ -281,7 +281,8 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
     wall_s = time.monotonic() - wall0
     summary = bus_summary(scn, codec, run_dir, log_path, reason, wall_s, bus_faults.log, time_scale, scheduling)
     if code == 0 and not summary["stopped"]:
-        code = 6 if summary["recorder_lost_frames"] else 1
+        code = (5 if summary["reason"].startswith("real time not held") else
+                6 if summary["recorder_lost_frames"] else 1)
     return summary, code
 
 
@@ -334,6 +335,10 @@ def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reas
     lost = {name: n - log.frames[name] for name, n in sent.items() if n > log.frames[name]}
     if reason == "stopped" and not log.stopped:
         reason = f"plant ended in state {log.end_state}"
+    verdict = realtime_verdict(scn, nodes, time_scale)
+    if reason == "stopped" and verdict["realtime_held"] is False and scn.clock.overrun_policy == "stop":
+        b = verdict["realtime_breach"]
+        reason = f"real time not held: {b['node']} node {b['what']}; lower clock.time_scale"
     errors = {n: st["receive_errors"] for n, st in nodes.items() if st.get("receive_errors")}
     if reason == "stopped" and errors:
         reason = (f"receive errors in the nodes ({', '.join(f'{n} {k}' for n, k in errors.items())}; "
@@ -351,7 +356,7 @@ def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reas
     summary_events = [{"time_s": t, "what": what} for t, what in log.events]
     stats["wall_time_s"] = wall_s
     summary["clock"] = scn.clock.mode
-    summary.update(realtime_verdict(scn, nodes, time_scale))
+    summary.update(verdict)
     summary["recorder_lost_frames"] = sum(lost.values())
     summary["recorder_scheduling"] = recorder_scheduling
     summary["log_counter_breaks"] = sum(log.counter_errors.values())

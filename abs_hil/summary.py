@@ -72,5 +72,6 @@ def one_line(summary: Mapping) -> str:
         if not held and summary.get("realtime_breach"):
             b = summary["realtime_breach"]
             misses = {n: o.get("deadline_misses") for n, o in summary.get("overruns", {}).items()}
-            line += f" ({b['node']} {b['what']} at t_sim {b['sim_time_s']:.3f} s; deadline misses {misses})"
+            when = f" at t_sim {b['sim_time_s']:.3f} s" if b.get("sim_time_s") is not None else ""
+            line += f" ({b['node']} {b['what']}{when}; deadline misses {misses})"
     return line

@@ -175,3 +175,20 @@ def test_a_stall_during_the_sleep_counts_as_lateness_and_marks_the_resume(fake):
     clock.end_cycle()
     clock.wait()
     assert stats.breach is not None and "periods, limit 10" in stats.breach["what"]
+
+
+def test_fault_reactions_without_a_fault_mean_real_time_was_not_held():
+    """A node stalled alone (under the lateness limit) that made its peers fail safe: not held."""
+    scn = load_scenario(None)
+    quiet = {"realtime_breach": None, "lateness_max_s": 0.005, "time_scale": 0.1}
+    stalled = {"realtime_breach": None, "lateness_max_s": 0.097, "time_scale": 0.1}
+    failsafe = {"realtime_breach": None, "lateness_max_s": 0.004, "time_scale": 0.1,
+                "samples_by_mode": {"ABLF": 100, "FAILSAFE": 73}}
+    v = realtime_verdict(scn, {"plant": stalled, "controller": failsafe, "actuator": quiet}, None)
+    assert v["realtime_held"] is False and v["realtime_breach"]["node"] == "plant"
+    assert "controller FAILSAFE 73 samples" in v["realtime_breach"]["what"]
+    assert v["realtime_breach"]["lateness_periods"] == pytest.approx(9.7)
+    # with a fault injected, fail-safe is the expected answer, not a rig failure
+    faulty = load_scenario(None, ["faults=[{kind: loss, node: controller, path: rx, message: PLANT_Speeds, "
+                                  "rate: 1.0, start_s: 1.0, end_s: 1.5}]"])
+    assert realtime_verdict(faulty, {"plant": stalled, "controller": failsafe}, None)["realtime_held"] is True
