@@ -85,9 +85,9 @@ class NodeLink:
         self.sent: Counter = Counter()
         self.received: Counter = Counter()
         self.accepted: Counter = Counter()
-        self._armed_s: dict[str, float] = {}
-        self._usage0: tuple | None = None
-        self.cycles_run = 0   # first `stale` query: its reference before any frame
+        self._armed_s: dict[str, float] = {}   # first `stale` query: its reference before any frame
+        self._usage0: tuple | None = None      # (monotonic, getrusage) at the start of the cycle loop
+        self.cycles_run = 0
         self.unknown_frames = 0
         self.send_errors = 0
         self.bus_error: Exception | None = None    # the last receive error
