@@ -61,7 +61,7 @@ def calibrate(scn: Scenario, work_dir: Path) -> TimeScale:
                                code)
     try:
         plant = json.loads((work_dir / "plant_stats.json").read_text())
-        cycles, wall_s = int(plant["braking_cycles"]), float(plant["braking_wall_s"])
+        cycles, wall_s = int(plant["loop_cycles"]), float(plant["loop_wall_per_cycle_s"]) * int(plant["loop_cycles"])
     except (OSError, ValueError, KeyError) as exc:
         raise CalibrationError(f"time scale auto: the calibration burst left no plant statistics ({exc}); "
                                f"see {work_dir}, or set clock.time_scale to a number") from None
@@ -88,13 +88,16 @@ BREACH_KEYS = ("cycles", "deadline_misses", "skipped_cycles", "max_consecutive_m
                "lateness_sim_p99_s", "lateness_sim_max_s", "lateness_p99_s", "lateness_max_s", "exec_p99_s")
 
 
-def fault_reactions(nodes: dict[str, dict]) -> str:
-    """The fail-safe reactions that change the braking (controller FAILSAFE, actuator safe ramp), if any."""
+def fault_reactions(nodes: dict[str, dict], ramp_cycles_allowed: float) -> str:
+    """The fail-safe reactions that change the braking, if any: any controller FAILSAFE sample (it
+    caps the torque at once), or an actuator safe ramp longer than `ramp_cycles_allowed` (a ramp of
+    a few cycles moves the torque by tens of N*m: the mark of a peer a few periods late, which the
+    rig's jitter in the guest produces, not of a lost controller)."""
     parts = []
     for n, st in sorted(nodes.items()):
         if st.get("samples_by_mode", {}).get("FAILSAFE"):
             parts.append(f"{n} FAILSAFE {st['samples_by_mode']['FAILSAFE']} samples")
-        if st.get("safe_ramp_cycles"):
+        if (st.get("safe_ramp_cycles") or 0) > ramp_cycles_allowed:
             parts.append(f"{n} safe ramp {st['safe_ramp_cycles']} cycles")
     return ", ".join(parts)
 
@@ -107,7 +110,7 @@ def realtime_verdict(scn: Scenario, nodes: dict[str, dict], time_scale: TimeScal
     breaches = sorted((st["realtime_breach"] for st in nodes.values() if st.get("realtime_breach")),
                       key=lambda b: b["wall_time_s"])   # the first one is the cause, the rest may follow
     if not breaches and not scn.faults:
-        reaction = fault_reactions(nodes)
+        reaction = fault_reactions(nodes, scn.e2e.timeout_cycles)
         if reaction:
             # No fault was injected, yet a node reacted as to one: a peer's frames stopped for
             # longer than its timeout while the reacting node itself ran on time. That is a node

@@ -39,7 +39,6 @@ def run(scn, codec, args) -> dict:
     torque, reason, k = 0.0, "stopped", 0
     holding = False    # actuator feedback timed out: the last torque is held and reported
     hold_cycles = 0
-    wall0 = time.monotonic()
 
     def send_diag(out, stopped: bool = False) -> None:
         region = Region.STOPPED if stopped else region_of(out.slip, lam, k_c)
@@ -51,7 +50,6 @@ def run(scn, codec, args) -> dict:
         clock = DeadlineClock(scn.plant.frame_period_s, link.lateness, link.run, limits=overrun_limits(scn),
                               node="plant", landing_time=lambda: link.sim_time_s)
         period = scn.plant.frame_period_s
-        wall0 = time.monotonic()
         link.begin_cycles()
         while True:
             out = plant.outputs()
@@ -110,10 +108,9 @@ def run(scn, codec, args) -> dict:
     finally:
         link.close()
     out = plant.outputs()
-    # Wall time of the braking cycles: lock-step's figure is what `clock.time_scale: auto` measures.
+    # (loop_wall_per_cycle_s, from link.stats, is what `clock.time_scale: auto` measures in lock-step)
     stats = link.stats(exit_reason=reason, sim_time_s=out.time_s, stop_distance_m=out.distance_m,
-                       feedback_hold_cycles=hold_cycles, braking_cycles=k,
-                       braking_wall_s=time.monotonic() - wall0 if k else 0.0)
+                       feedback_hold_cycles=hold_cycles)
     if reason == "overrun":
         raise RealtimeNotHeld(overrun, stats)
     return stats

@@ -192,3 +192,12 @@ def test_fault_reactions_without_a_fault_mean_real_time_was_not_held():
     faulty = load_scenario(None, ["faults=[{kind: loss, node: controller, path: rx, message: PLANT_Speeds, "
                                   "rate: 1.0, start_s: 1.0, end_s: 1.5}]"])
     assert realtime_verdict(faulty, {"plant": stalled, "controller": failsafe}, None)["realtime_held"] is True
+
+
+def test_a_safe_ramp_of_a_few_cycles_is_jitter_a_longer_one_is_not():
+    scn = load_scenario(None)        # e2e.timeout_cycles = 3
+    plant = {"realtime_breach": None, "lateness_max_s": 0.017, "time_scale": 0.13}
+    short = {"realtime_breach": None, "lateness_max_s": 0.015, "time_scale": 0.13, "safe_ramp_cycles": 1}
+    long = dict(short, safe_ramp_cycles=4)
+    assert realtime_verdict(scn, {"plant": plant, "actuator": short}, None)["realtime_held"] is True
+    assert realtime_verdict(scn, {"plant": plant, "actuator": long}, None)["realtime_held"] is False
