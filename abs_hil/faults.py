@@ -12,7 +12,6 @@ from __future__ import annotations
 import heapq
 import itertools
 import random
-import threading
 import time
 from dataclasses import dataclass
 from typing import Callable, Iterable
@@ -53,10 +52,13 @@ class FaultParams:
 
 
 class DelayLine:
-    """Delivers messages to `out` after their delay, on a thread of its own, in due-time order.
+    """Holds delayed messages and hands them to `out` in due-time order when the node's receive
+    loop finds them due (`release_due`, from `NodeLink.pump`): no thread of its own, so the
+    node's one thread owns everything it receives and sends.
 
     Delays are simulated time, paced on the run's scaled clock (wall delay = delay / time_scale);
-    a delayed frame's timestamp moves on by its delay, so that E2E ages see it.
+    a delayed frame's timestamp moves on by its delay, so that E2E ages see it. A frame comes out
+    at the node's first receive after it is due: at its next cycle, where it would be read anyway.
     """
 
     def __init__(self, out: Callable[[can.Message], None], time_scale: float = 1.0):
@@ -64,33 +66,29 @@ class DelayLine:
         self.time_scale = time_scale
         self.heap: list = []
         self.order = itertools.count()
-        self.cond = threading.Condition()
-        self.running = True
-        self.thread = threading.Thread(target=self._run, daemon=True, name="fault-delay")
-        self.thread.start()
 
     def push(self, msg: can.Message, delay_s: float) -> None:
         wall = delay_s / self.time_scale
         late = _copy(msg)
         late.timestamp = msg.timestamp + wall
-        with self.cond:
-            heapq.heappush(self.heap, (time.monotonic() + wall, next(self.order), late))
-            self.cond.notify()
+        heapq.heappush(self.heap, (time.monotonic() + wall, next(self.order), late))
 
-    def _run(self) -> None:
-        while True:
-            with self.cond:
-                while self.running and (not self.heap or self.heap[0][0] > time.monotonic()):
-                    self.cond.wait(None if not self.heap else max(0.0, self.heap[0][0] - time.monotonic()))
-                if not self.running:
-                    return
-                _, _, msg = heapq.heappop(self.heap)
-            self.out(msg)
+    def next_due_s(self) -> float | None:
+        """CLOCK_MONOTONIC instant the next held frame is due, or None."""
+        return self.heap[0][0] if self.heap else None
+
+    def release_due(self, now_s: float | None = None) -> int:
+        """Hand every frame due by `now_s` (CLOCK_MONOTONIC; default now) to `out`; how many."""
+        if not self.heap:
+            return 0
+        now, n = time.monotonic() if now_s is None else now_s, 0
+        while self.heap and self.heap[0][0] <= now:
+            self.out(heapq.heappop(self.heap)[2])
+            n += 1
+        return n
 
     def stop(self) -> None:
-        with self.cond:
-            self.running = False
-            self.cond.notify()
+        self.heap.clear()
 
 
 class FaultPath:
@@ -168,6 +166,12 @@ class FaultPath:
             enc = self.codec.encoder(frame.name)
             return [enc.encode_raw(signals, frame.counter)]   # the same alive counter: a sensor fault
         return [m]
+
+    def next_due_s(self) -> float | None:
+        return self.delay_line.next_due_s() if self.delay_line else None
+
+    def release_due(self, now_s: float | None = None) -> int:
+        return self.delay_line.release_due(now_s) if self.delay_line else 0
 
     def stop(self) -> None:
         if self.delay_line:

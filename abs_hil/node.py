@@ -1,11 +1,15 @@
 """What the three node processes share: their link to the bus and their process wrapper.
 
-`NodeLink` decodes and E2E-checks every consumed frame on python-can's Notifier thread and
-keeps, per message, the latest accepted frame and (lock-step) a queue of accepted frames.
-E2E ages and timeouts are judged on the run's own clock (simulated seconds): in real time the
-scaled clock of abs_hil/clock.py, in lock-step the node's own cycle time (`now_s`).
-Sending goes through the DBC encoders. Both paths pass through the scenario's faults for this
-node (`rx_faults`, `tx_faults`, abs_hil/faults.py), between the bus and the node's logic.
+`NodeLink` receives on the node's own thread: its loop calls `pump`, which takes the frames
+from the bus (python-can `bus.recv`) and hands each to the link's `can.Listener`, which decodes
+and E2E-checks it and keeps, per message, the latest accepted frame and (lock-step) a queue of
+accepted frames. One thread owns all of the link's state, and no frame costs a thread hand-off:
+in the UML guest a Notifier thread's hand-offs and their clock reads were most of a cycle's
+system calls (docs/cycle-cost.md). E2E ages and timeouts are judged on the run's own clock
+(simulated seconds): in real time the scaled clock of abs_hil/clock.py, in lock-step the node's
+own cycle time (`now_s`). Sending goes through the DBC encoders. Both paths pass through the
+scenario's faults for this node (`rx_faults`, `tx_faults`, abs_hil/faults.py), between the bus
+and the node's logic; delayed frames wait in the fault path until a `pump` finds them due.
 """
 
 from __future__ import annotations
@@ -14,13 +18,12 @@ import argparse
 import gc
 import json
 import math
-import queue
 import resource
 import signal
 import sys
 import threading
 import time
-from collections import Counter
+from collections import Counter, deque
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
@@ -52,16 +55,18 @@ class _Listener(can.Listener):
                 self.link.deliver(m)
 
     def on_error(self, exc: Exception) -> None:
-        # python-can keeps its receive loop going after this: count every error, or a bug in
-        # decoding or in the fault path would be silent frame loss.
+        # The receive loop goes on after this: count every error, or a bug in decoding or in
+        # the fault path would be silent frame loss (any error makes the run incomplete).
         self.link.receive_errors += 1
         self.link.bus_error = exc
 
 
 class NodeLink:
     def __init__(self, node: str, scn: Scenario, codec: Codec, consumes: Iterable[str],
-                 bus: can.BusABC | None = None, run_clock: RunClock | None = None):
+                 bus: can.BusABC | None = None, run_clock: RunClock | None = None,
+                 stop: threading.Event | None = None):
         self.node = node
+        self.stop = stop or threading.Event()    # set by the signal handler; `pump` ends the loop
         # Real time: simulated time on the scaled wall clock. Lock-step: the loop sets now_s.
         self.run = run_clock or RunClock.start(None, 1.0)
         self.now_s = 0.0          # the run's time (simulated s) of this node's current cycle
@@ -79,27 +84,71 @@ class NodeLink:
                                          e2e.timeout_cycles) for n in self.consumes}
         self.latest: dict[str, Frame] = {}
         self.lockstep = scn.clock.mode == "lockstep"
-        self.queues: dict[str, queue.Queue] = {n: queue.Queue() for n in self.consumes}
+        self.queues: dict[str, deque[Frame]] = {n: deque() for n in self.consumes}
         self.first_arrival_s: dict[str, float] = {}          # monotonic time of the first accepted frame
-        self.arrived = {n: threading.Event() for n in self.consumes}
         self.sent: Counter = Counter()
         self.received: Counter = Counter()
         self.accepted: Counter = Counter()
         self._armed_s: dict[str, float] = {}   # first `stale` query: its reference before any frame
         self._usage0: tuple | None = None      # (monotonic, getrusage) at the start of the cycle loop
         self.cycles_run = 0
+        self.delivered = 0         # frames handed to `deliver` (after the receive faults)
         self.unknown_frames = 0
         self.send_errors = 0
         self.bus_error: Exception | None = None    # the last receive error
         self.receive_errors = 0
         self.lateness = LatenessStats()
-        self._lock = threading.Lock()
         self.rx_faults, self.tx_faults = fault_paths(scn.faults, node, codec, lambda: self.sim_time_s,
                                                      self.deliver, self._send_raw, self.run.time_scale)
-        self.notifier = can.Notifier(self.bus, [_Listener(self)], timeout=0.1)
+        self.listener = _Listener(self)
 
-    # -- receive (Notifier thread) -------------------------------------------------------------
+    # -- receive (on the node's thread) ----------------------------------------------------------
+    def pump(self, timeout_s: float = 0.0, drain: bool = True) -> int:
+        """Receive: wait up to `timeout_s` for a frame and hand it to the listener, then (`drain`)
+        every frame already queued; release the delayed frames that are due. Returns how many
+        frames it handed to `deliver` (a frame held back by a delay fault comes when it is due).
+
+        Called only from the node's loop, at points where it may stop: a stop signal ends the
+        loop here (`Stop`), never inside a send.
+        """
+        if self.stop.is_set():
+            raise Stop("signal")
+        due = self._next_due_s()
+        if due is not None:
+            timeout_s = max(0.0, min(timeout_s, due - time.monotonic()))
+        before = self.delivered
+        msg = self._recv(timeout_s)
+        while msg is not None:
+            try:
+                self.listener(msg)
+            except Exception as exc:     # as python-can's Notifier does: the listener is told
+                self.listener.on_error(exc)
+            msg = self._recv(0.0) if drain else None
+        self._release_due()
+        return self.delivered - before
+
+    def _recv(self, timeout_s: float) -> can.Message | None:
+        try:
+            return self.bus.recv(timeout_s)
+        except can.CanError as exc:
+            self.listener.on_error(exc)
+            return None
+
+    def _next_due_s(self) -> float | None:
+        dues = [d for d in (p.next_due_s() for p in (self.rx_faults, self.tx_faults) if p is not None)
+                if d is not None]
+        return min(dues) if dues else None
+
+    def _release_due(self) -> None:
+        for p in (self.rx_faults, self.tx_faults):
+            if p is not None:
+                try:
+                    p.release_due()
+                except Exception as exc:
+                    self.listener.on_error(exc)
+
     def deliver(self, msg: can.Message) -> None:
+        self.delivered += 1
         frame = self.codec.decode(msg)
         if frame is None or frame.name not in self.receivers:
             self.unknown_frames += 1
@@ -108,19 +157,17 @@ class NodeLink:
         # simulated time (free with each frame: a clock read costs a system call, ~80 us in the
         # UML guest). Lock-step: the node's current cycle.
         now = self.now_s if self.lockstep else self.run.frame_time_s(msg.timestamp or time.time())
-        with self._lock:
-            self.received[frame.name] += 1
-            state = self.receivers[frame.name].check(frame, now)
+        self.received[frame.name] += 1
+        state = self.receivers[frame.name].check(frame, now)
         if accepted(state):
             self.latest[frame.name] = frame
             self.accepted[frame.name] += 1
             if frame.name == "PLANT_SimTime" and self.node != "plant":
                 self.sim_time_s = frame.signals["SIM_TIME"]
             if self.lockstep:       # real time reads only the latest; its queue would only grow
-                self.queues[frame.name].put(frame)
+                self.queues[frame.name].append(frame)
             if frame.name not in self.first_arrival_s:
                 self.first_arrival_s[frame.name] = time.monotonic()   # on the schedule's clock
-                self.arrived[frame.name].set()
 
     def stale(self, name: str, cycles: float) -> bool:
         """No accepted `name` frame for more than `cycles` of this node's frame periods, at now_s.
@@ -135,14 +182,25 @@ class NodeLink:
 
     def timed_out(self, name: str) -> bool:
         """The E2E timeout of `name` at now_s (counted once per episode, for the status frame)."""
-        with self._lock:
-            return self.receivers[name].timed_out(self.now_s, not_before_s=self.resumed_s)
+        return self.receivers[name].timed_out(self.now_s, not_before_s=self.resumed_s)
 
-    def wait_frame(self, name: str, timeout_s: float) -> Frame | None:
-        try:
-            return self.queues[name].get(timeout=timeout_s)
-        except queue.Empty:
-            return None
+    def wait_frame(self, name: str, timeout_s: float, poll_s: float = 0.05) -> Frame | None:
+        """Lock-step: the next accepted `name` frame, received on this thread. None if the
+        landing ended first, or if no `name` frame came within `timeout_s` (a lost peer)."""
+        q = self.queues[name]
+        deadline = None       # read from the clock only when a frame is not there at once
+        while not q:
+            if landing_over(self):
+                return None
+            self.pump(poll_s, drain=False)
+            if q:
+                break
+            now = time.monotonic()
+            if deadline is None:
+                deadline = now + timeout_s
+            elif now > deadline:
+                return None
+        return q.popleft()
 
     # -- send ------------------------------------------------------------------------------------
     def send(self, name: str, signals: Mapping[str, float]) -> None:
@@ -196,11 +254,10 @@ class NodeLink:
                 "involuntary_ctx_switches_per_cycle": (r1.ru_nivcsw - r0.ru_nivcsw) / n}
 
     def stats(self, **extra) -> dict:
-        with self._lock:
-            e2e = {n: r.stats() for n, r in self.receivers.items()}
-            crc = sum(r.crc_errors for r in self.receivers.values())
-            seq = sum(r.seq_errors for r in self.receivers.values())
-            lost = sum(r.frames_lost for r in self.receivers.values())
+        e2e = {n: r.stats() for n, r in self.receivers.items()}
+        crc = sum(r.crc_errors for r in self.receivers.values())
+        seq = sum(r.seq_errors for r in self.receivers.values())
+        lost = sum(r.frames_lost for r in self.receivers.values())
         return {"node": self.node, "clock": self.scn.clock.mode, "frames_sent": dict(self.sent),
                 "frames_received": dict(self.received), "unknown_frames": self.unknown_frames,
                 "send_errors": self.send_errors, "bus_error": repr(self.bus_error) if self.bus_error else "",
@@ -216,12 +273,25 @@ class NodeLink:
         for p in (self.rx_faults, self.tx_faults):
             if p is not None:
                 p.stop()
-        self.notifier.stop(timeout=1.0)
         self.bus.shutdown()
 
 
 class Stop(Exception):
-    """Raised inside a node loop on SIGTERM/SIGINT, so it can report and exit cleanly."""
+    """Ends a node loop at its next receive after SIGTERM/SIGINT (`NodeLink.pump`), so the node
+    reports and exits cleanly; the signal handler itself only sets a flag."""
+
+
+def stop_on_signals() -> threading.Event:
+    """SIGTERM and SIGINT set the returned event and nothing more: a handler that raised could
+    fire inside `bus.send` or in the middle of writing the statistics."""
+    stop = threading.Event()
+
+    def on_signal(_signum, _frame):
+        stop.set()
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    return stop
 
 
 def build_parser(node: str) -> argparse.ArgumentParser:
@@ -246,12 +316,7 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
               argv: list[str] | None = None) -> int:
     """Parse the node's arguments, run its loop, write its statistics; one line on any error."""
     args = build_parser(node).parse_args(argv)
-
-    def on_signal(signum, _frame):
-        raise Stop(signal.Signals(signum).name)
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    args.stop = stop_on_signals()
     try:
         scn = load_scenario(args.scenario, args.overrides)
         codec = Codec.load(scn.can.dbc_path or None)
@@ -314,7 +379,10 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
     """
     scn = link.scn
     deadline = time.monotonic() + scn.clock.startup_timeout_s
-    while not link.arrived[input_name].wait(0.01) and not landing_over(link):
+    while input_name not in link.first_arrival_s and not landing_over(link):
+        link.pump(0.01)
+        if input_name in link.first_arrival_s:
+            break
         if time.monotonic() > deadline:
             raise NodeFailure(f"no {input_name} frame within {scn.clock.startup_timeout_s} s",
                               link.stats(exit_reason="peer lost"))
@@ -334,20 +402,18 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
                               limits=overrun_limits(scn), node=link.node, landing_time=lambda: link.sim_time_s)
     k = 0
     link.begin_cycles()
-    poll_s, idle_polls = 0.05, 0     # lock-step: waits without a frame, counted (no clock read per frame)
     while not landing_over(link):
         if lockstep:
             link.now_s = k * period_s
-            frame = link.wait_frame(input_name, poll_s)
+            frame = link.wait_frame(input_name, scn.clock.frame_timeout_s)
             if frame is None:
-                idle_polls += 1
-                if idle_polls * poll_s > scn.clock.frame_timeout_s:
-                    raise NodeFailure(f"lock-step: no {input_name} frame within {scn.clock.frame_timeout_s} s",
-                                      link.stats(exit_reason="peer lost"))
-                continue
-            idle_polls = 0
+                if landing_over(link):
+                    break
+                raise NodeFailure(f"lock-step: no {input_name} frame within {scn.clock.frame_timeout_s} s",
+                                  link.stats(exit_reason="peer lost"))
         else:
             clock.wait()
+            link.pump()       # what came in since the last cycle; E2E ages from kernel timestamps
             link.now_s, link.resumed_s = clock.sim_time_s(), clock.resumed_s
             frame = link.latest.get(input_name)
         on_cycle(frame, k)
@@ -381,7 +447,7 @@ def overrun_limits(scn: Scenario) -> OverrunLimits:
 
 def open_link(node: str, scn: Scenario, codec: Codec, consumes: Iterable[str], args: argparse.Namespace) -> NodeLink:
     """The node process's link, on the run clock its arguments give; node_main writes its timing."""
-    link = NodeLink(node, scn, codec, consumes, run_clock=run_clock(scn, args))
+    link = NodeLink(node, scn, codec, consumes, run_clock=run_clock(scn, args), stop=getattr(args, "stop", None))
     args.timing = link.lateness
     return link
 

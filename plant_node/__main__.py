@@ -28,7 +28,7 @@ def wait_for_peers(link: NodeLink, timeout_s: float) -> None:
             missing = ", ".join(p.split("_")[0].lower() for p in PEERS if p not in link.latest)
             raise NodeFailure(f"no status frame from {missing} node within {timeout_s} s", link.stats())
         link.send("PLANT_SimTime", {"SIM_TIME": 0.0, "LANDING_STATE": LandingState.WAITING})
-        time.sleep(0.01)
+        link.pump(0.01)
 
 
 def run(scn, codec, args) -> dict:
@@ -87,6 +87,7 @@ def run(scn, codec, args) -> dict:
                 # Sample the feedback late in the cycle: the answer to this cycle's speeds has
                 # arrived by then, and integrating t_k -> t_k+1 still ends before the next release.
                 clock.pause_until(scn.clock.feedback_sample)
+                link.pump()       # what came in since the last sample; E2E ages from kernel timestamps
                 link.now_s = clock.sim_time_s() + scn.clock.feedback_sample * period
                 link.resumed_s = clock.resumed_s
                 fb = link.latest.get("ACTUATOR_Feedback")

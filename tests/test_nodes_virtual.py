@@ -62,9 +62,7 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
 
 
 def test_an_error_in_the_receive_path_is_counted_not_silent(monkeypatch):
-    """python-can's Notifier goes on after a listener's error: the link counts it and reports it."""
-    import time
-
+    """The receive loop goes on after a listener's error: the link counts it and reports it."""
     from abs_hil.node import NodeLink
     scn = load_scenario(None, ["can.interface=virtual", "can.channel=abs-hil-rx-error", "clock.mode=lockstep"])
     codec = Codec.load()
@@ -77,10 +75,43 @@ def test_an_error_in_the_receive_path_is_counted_not_silent(monkeypatch):
             msg = codec.encoder("PLANT_Speeds").encode({"AIRCRAFT_SPEED": 50.0, "WHEEL_SPEED": 130.0})
             tx.send(msg)
             tx.send(msg)
-            deadline = time.monotonic() + 5
-            while link.receive_errors < 2 and time.monotonic() < deadline:
-                time.sleep(0.01)
+            assert link.pump(5.0) == 2          # both taken in one receive, each error counted
     finally:
         link.close()
     stats = link.stats()
     assert stats["receive_errors"] == 2 and "decoder bug" in stats["bus_error"]
+
+
+def test_one_thread_owns_the_link_delayed_frames_included(monkeypatch):
+    """Every frame, a delayed one too, is decoded and E2E-checked on the thread that runs the
+    node's loop (`pump`): no second thread touches the link's state or sends on its bus."""
+    import threading
+    import time
+
+    from abs_hil.node import NodeLink
+    scn = load_scenario(None, ["can.interface=virtual", "can.channel=abs-hil-one-thread", "clock.mode=realtime",
+                               "faults=[{kind: delay, node: controller, message: PLANT_Speeds, delay_s: 0.002, "
+                               "start_s: 0}]"])
+    codec = Codec.load()
+    threads = []
+    link = NodeLink("controller", scn, codec, ("PLANT_Speeds", "PLANT_SimTime"))
+    deliver = link.deliver
+
+    def on_which_thread(msg):
+        threads.append(threading.current_thread())
+        deliver(msg)
+    monkeypatch.setattr(link, "deliver", on_which_thread)
+    link.rx_faults.delay_line.out = on_which_thread
+    try:
+        with can.Bus(interface="virtual", channel="abs-hil-one-thread") as tx:
+            tx.send(codec.encoder("PLANT_Speeds").encode({"AIRCRAFT_SPEED": 50.0, "WHEEL_SPEED": 130.0}))
+            tx.send(codec.encoder("PLANT_SimTime").encode({"SIM_TIME": 0.0, "LANDING_STATE": 1}))
+            time.sleep(0.2)                    # nothing is received until the loop asks
+            assert threads == [] and link.received == {}
+            got, deadline = 0, time.monotonic() + 5.0
+            while got < 2 and time.monotonic() < deadline:
+                got += link.pump(0.05)          # the speed frame comes out of the delay line
+    finally:
+        link.close()
+    assert got == 2 and link.received == {"PLANT_Speeds": 1, "PLANT_SimTime": 1}
+    assert set(threads) == {threading.current_thread()}

@@ -122,13 +122,19 @@ def test_delay_line_delivers_later_in_order(codec):
     got = []
     p = FaultPath([FaultParams(kind="delay", delay_s=0.05, start_s=0.0)], codec, lambda: 1.0, got.append)
     t0 = time.monotonic()
-    for v in (10.0, 11.0, 12.0):
-        assert p(speeds(codec, v)) == []
-    while len(got) < 3 and time.monotonic() - t0 < 2.0:
-        time.sleep(0.005)
+    for v in (12.0, 11.0, 10.0):
+        msg = speeds(codec, v)
+        msg.timestamp = 100.0 + v          # a kernel receive timestamp
+        assert p(msg) == []
+    t1 = time.monotonic()
+    due = p.next_due_s()
+    assert t0 + 0.05 <= due <= t1 + 0.05              # the first frame's push + its delay
+    assert p.release_due(due - 1e-6) == 0 and got == []   # not due yet
+    assert p.release_due(t1 + 0.05) == 3                  # all due: out in the order they went in
+    assert p.next_due_s() is None
     p.stop()
-    assert [codec.decode(m).signals["AIRCRAFT_SPEED"] for m in got] == pytest.approx([10.0, 11.0, 12.0])
-    assert time.monotonic() - t0 >= 0.05
+    assert [codec.decode(m).signals["AIRCRAFT_SPEED"] for m in got] == pytest.approx([12.0, 11.0, 10.0])
+    assert [m.timestamp for m in got] == pytest.approx([112.05, 111.05, 110.05])   # aged by the delay
 
 
 def test_fault_params_are_checked():
