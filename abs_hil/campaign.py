@@ -16,7 +16,7 @@ import numpy as np
 
 from .faults import FaultParams
 from .calibration import resolve_time_scale
-from .orchestrator import run_rig
+from .orchestrator import run_rig, stop_signals
 from .runfolder import write_json
 from .stamp import stamp, stamp_line
 from .scenario import Scenario
@@ -126,24 +126,28 @@ def run_campaign(scn: Scenario, out_dir: Path, only: list[str] | None = None) ->
     scn = dataclasses.replace(scn, controller=dataclasses.replace(scn.controller, type="ablf"),
                               clock=dataclasses.replace(scn.clock, mode="realtime"), faults=())
     period = scn.plant.frame_period_s
-    scale = resolve_time_scale(scn, out_dir / "calibration")   # one time scale for every row
-    base_summary, _ = run_rig(scn, _mkdir(out_dir / "00-fault-free"), progress=False, time_scale=scale)
-    rows = []
-    for i, (name, kind, faults) in enumerate(matrix(period), start=1):
-        if only and not any(o in name for o in only):
-            continue
-        params = tuple(FaultParams(**f) for f in faults)
-        run_dir = _mkdir(out_dir / f"{i:02d}-{faults[0]['kind']}")
-        summary, _ = run_rig(dataclasses.replace(scn, faults=params), run_dir, progress=False, time_scale=scale)
-        row = judge(name, kind, faults, run_dir, summary, base_summary, period)
-        rows.append(row)
-        print(f"  {'pass' if row['pass'] else 'FAIL'}  {name}: {_cells(row)[2:]}", flush=True)
+    with stop_signals() as caught:    # a signal ends the row under way, and no other starts
+        scale = resolve_time_scale(scn, out_dir / "calibration")   # one time scale for every row
+        base_summary, _ = run_rig(scn, _mkdir(out_dir / "00-fault-free"), progress=False, time_scale=scale)
+        rows = []
+        for i, (name, kind, faults) in enumerate(matrix(period), start=1):
+            if caught:
+                break
+            if only and not any(o in name for o in only):
+                continue
+            params = tuple(FaultParams(**f) for f in faults)
+            run_dir = _mkdir(out_dir / f"{i:02d}-{faults[0]['kind']}")
+            summary, _ = run_rig(dataclasses.replace(scn, faults=params), run_dir, progress=False, time_scale=scale)
+            row = judge(name, kind, faults, run_dir, summary, base_summary, period)
+            rows.append(row)
+            print(f"  {'pass' if row['pass'] else 'FAIL'}  {name}: {_cells(row)[2:]}", flush=True)
     result = {"scenario": scn.name, "frame_period_s": period, "onset_s": ONSET_S, "stamp": stamp(),
               "time_scale": scale.value, "time_scale_reason": scale.line,
               "fault_free": {k: base_summary[k] for k in ("stopped", "stop_time_s", "stop_distance_m",
                                                           "max_slip_after_1s")},
               "fault_free_events": len(base_summary.get("events", [])),
-              "rows": rows, "all_pass": all(r["pass"] for r in rows)}
+              "rows": rows, "interrupted": caught[0] if caught else "",
+              "all_pass": not caught and all(r["pass"] for r in rows)}
     write_json(out_dir / "faults.json", result)
     (out_dir / "faults.md").write_text(markdown(result))
     return result

@@ -88,21 +88,26 @@ def cmd_compare(args: argparse.Namespace) -> int:
     scenarios = {c: load_scenario(args.scenario, overrides + [f"controller.type={c}"]) for c in ("ablf", "pbm")}
     name = scenarios["ablf"].name
     root = new_run_dir("compare", name, args.out)    # runs/<timestamp>-compare-<scenario>/
-    if not args.sim:   # one time scale for both laws, measured once
-        from .calibration import resolve_time_scale
-        scale = resolve_time_scale(scenarios["ablf"], root / "calibration")
+    from .orchestrator import run_rig, stop_signals
     codes = {}
-    for c, scn in scenarios.items():
-        run_dir = new_run_dir(name, c, root / c)
-        if args.sim:
-            summary, code = _sim_into(scn, run_dir)
-        else:
-            from .orchestrator import run_rig
-            summary, code = run_rig(scn, run_dir, progress=not args.quiet, time_scale=scale)
-        codes[c] = code
-        print(f"{one_line(summary)}  [{run_dir}]", file=sys.stderr)
-        if code:
-            print(f"abs-hil: error: {c} run incomplete: {summary['reason']}", file=sys.stderr)
+    with stop_signals() as caught:   # a signal ends the run under way, and no other starts
+        if not args.sim:   # one time scale for both laws, measured once
+            from .calibration import resolve_time_scale
+            scale = resolve_time_scale(scenarios["ablf"], root / "calibration")
+        for c, scn in scenarios.items():
+            if caught:
+                print(f"abs-hil: error: interrupted by {caught[0]}: no {c} run", file=sys.stderr)
+                codes[c] = 130 if caught[0] == "SIGINT" else 143
+                continue
+            run_dir = new_run_dir(name, c, root / c)
+            if args.sim:
+                summary, code = _sim_into(scn, run_dir)
+            else:
+                summary, code = run_rig(scn, run_dir, progress=not args.quiet, time_scale=scale)
+            codes[c] = code
+            print(f"{one_line(summary)}  [{run_dir}]", file=sys.stderr)
+            if code:
+                print(f"abs-hil: error: {c} run incomplete: {summary['reason']}", file=sys.stderr)
     missing = [c for c in codes if not (root / c / "trace.csv").is_file()]
     if missing:
         print(f"abs-hil: error: no trace from the {', '.join(missing)} run; no report", file=sys.stderr)

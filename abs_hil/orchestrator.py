@@ -7,6 +7,7 @@ decoded log afterwards, never from a node's memory.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
@@ -16,6 +17,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Iterator
 
 import can
 import numpy as np
@@ -154,8 +156,28 @@ class BusFaults:
         self.babblers.clear()
 
 
-class _Interrupted(Exception):
-    pass
+@contextlib.contextmanager
+def stop_signals() -> Iterator[list[str]]:
+    """Within it, SIGINT and SIGTERM append their name to the yielded list and nothing more, so a
+    signal at any moment (in a send, in the recorder's shutdown, while the summary is written)
+    still leaves a log and a summary; the landing loop ends at its next poll, and a campaign
+    (compare, faults) runs nothing more. Nested (a calibration inside a run), the outer list."""
+    outer = getattr(signal.getsignal(signal.SIGTERM), "caught", None)
+    if outer is not None:
+        yield outer
+        return
+    caught: list[str] = []
+
+    def on_signal(signum, _frame):
+        caught.append(signal.Signals(signum).name)
+
+    on_signal.caught = caught
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield caught
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h if h is not None else signal.SIG_DFL)
 
 
 def _node_cmd(node: str, scenario_path: Path, run_dir: Path, epoch_s: float, time_scale: float,
@@ -185,12 +207,25 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
     In real time the nodes pace at `time_scale` (simulated s per wall s): the scenario's number,
     or, for `clock.time_scale: auto`, what `calibrate` measures first (pass it in to reuse one).
     """
+    with stop_signals() as caught:
+        return _land(scn, run_dir, progress, time_scale, node_args, caught)
+
+
+def interrupted(caught: list[str]) -> tuple[str, int]:
+    return f"interrupted by {caught[0]}", 130 if caught[0] == "SIGINT" else 143
+
+
+def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | None,
+          node_args: dict[str, list[str]] | None, caught: list[str]) -> tuple[dict, int]:
     realtime = scn.clock.mode == "realtime"
     if time_scale is None:
         try:
             time_scale = resolve_time_scale(scn, run_dir / "calibration")
         except CalibrationError as exc:
             return _not_run(scn, run_dir, str(exc)), exc.exit_code
+    if caught:
+        reason, code = interrupted(caught)
+        return _not_run(scn, run_dir, reason), code
     scale = time_scale.value if realtime else 1.0
     codec = Codec.load(scn.can.dbc_path or None)
     scenario_path = run_dir / "scenario.yaml"
@@ -208,11 +243,6 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
     sim_clock = SimClock(codec, realtime, scale)
     listeners.append(sim_clock)
     notifier = can.Notifier(bus, listeners, timeout=0.1)
-
-    def on_signal(signum, _frame):
-        raise _Interrupted(signal.Signals(signum).name)
-
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     procs: dict[str, subprocess.Popen] = {}
     reason, code = "stopped", 0
     wall0 = time.monotonic()
@@ -238,6 +268,9 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
             procs[node] = start_node(node)
         while True:
             time.sleep(0.01 if bus_faults.faults else 0.05)
+            if caught:
+                reason, code = interrupted(caught)
+                break
             bus_faults.update(sim_clock.now(), procs)
             dead = [(n, p.returncode) for n, p in procs.items()
                     if p.poll() is not None and n not in bus_faults.killed]
@@ -263,13 +296,9 @@ def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
                 p.wait(timeout=max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
                 pass
-    except _Interrupted as exc:
-        reason, code = f"interrupted by {exc}", 130 if str(exc) == "SIGINT" else 143
     finally:
         bus_faults.stop_babble()
         _stop(procs)
-        for s, h in old.items():
-            signal.signal(s, h)
         time.sleep(0.05)        # the last frames on the socket reach the writers
         notifier.stop(timeout=1.0)
         for w in writers:
