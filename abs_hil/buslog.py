@@ -16,6 +16,7 @@ import can
 import numpy as np
 
 from .codec import Codec
+from .e2e import COUNTER_MODULO
 from .landing import LandingState
 from .scenario import Scenario
 from .sim import TRACE_COLUMNS
@@ -37,15 +38,25 @@ class DecodedLog:
     events: list = field(default_factory=list)   # (sim time s, what) for every annunciated fault on the bus
 
 
-# What a node annunciates on the bus, by message and signal: value -> name (0 is always "fine").
-_ANNUNCIATIONS = {
-    ("CONTROLLER_TorqueRef", "STATUS"): {1: "controller SPEED_TIMEOUT", 2: "controller SPEED_IMPLAUSIBLE",
-                                         3: "controller LOCKED_WHEEL_RELEASE", 5: "controller E2E_ERROR"},
-    ("CONTROLLER_TorqueRef", "MODE"): {3: "controller FAILSAFE"},
-    ("ACTUATOR_Feedback", "STATUS"): {1: "actuator REF_TIMEOUT_SAFE_RAMP", 3: "actuator SENSOR_FAULT",
-                                      4: "actuator E2E_ERROR"},
-    ("PLANT_Diag", "STATUS"): {1: "plant FEEDBACK_TIMEOUT_HOLD", 2: "plant E2E_ERROR"},
+# What a node annunciates on the bus, by message and signal: the value-table names that are a
+# fault (CURRENT_LIMIT, LOW_SPEED_DROPOUT and the modes other than FAILSAFE are normal running).
+ANNUNCIATED = {
+    ("CONTROLLER_TorqueRef", "STATUS"): ("SPEED_TIMEOUT", "SPEED_IMPLAUSIBLE", "LOCKED_WHEEL_RELEASE", "E2E_ERROR"),
+    ("CONTROLLER_TorqueRef", "MODE"): ("FAILSAFE",),
+    ("ACTUATOR_Feedback", "STATUS"): ("REF_TIMEOUT_SAFE_RAMP", "E2E_ERROR"),
+    ("PLANT_Diag", "STATUS"): ("FEEDBACK_TIMEOUT_HOLD", "E2E_ERROR"),
 }
+
+
+def annunciations(codec: Codec) -> dict[tuple[str, str], dict[int, str]]:
+    """(message, signal) -> {raw value: "node NAME"}, the values from the DBC's value tables."""
+    out = {}
+    for (message, signal), names in ANNUNCIATED.items():
+        choices = {str(v): int(k) for k, v in codec.db.get_message_by_name(message)
+                   .get_signal_by_name(signal).choices.items()}
+        node = message.split("_")[0].lower()
+        out[(message, signal)] = {choices[n]: f"{node} {n}" for n in names}
+    return out
 _STATUS_COUNTS = ("E2E_CRC_ERRORS", "E2E_SEQ_ERRORS", "E2E_TIMEOUTS", "FRAMES_LOST")
 
 
@@ -63,6 +74,7 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
     last_counter: dict[str, int] = {}
     last_status: dict[str, dict] = {}
     active: set = set()
+    announced = annunciations(codec)
     first = True
     with can.LogReader(str(path)) as reader:
         for msg in reader:
@@ -81,12 +93,12 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                 log.crc_errors[name] += 1
                 continue
             prev = last_counter.get(name)
-            if prev is not None and (frame.counter - prev) % 15 != 1:
+            if prev is not None and (frame.counter - prev) % COUNTER_MODULO != 1:
                 log.counter_errors[name] += 1
             last_counter[name] = frame.counter
             s = frame.signals
             now_t = stop_t if stop_t is not None else anchor_t + since * period
-            for (msg_name, sig), names in _ANNUNCIATIONS.items():
+            for (msg_name, sig), names in announced.items():
                 if msg_name == name:
                     what = names.get(int(s[sig]))
                     if what and what not in active:

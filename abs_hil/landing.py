@@ -1,4 +1,5 @@
-"""Landing states and regions as the DBC's value tables define them."""
+"""The plant's landing states, regions and diagnostic status, as the DBC's value tables define
+them (tests/test_enums.py holds every enum equal to its table)."""
 
 from enum import IntEnum
 
@@ -8,6 +9,13 @@ class LandingState(IntEnum):
     BRAKING = 1
     STOPPED = 2
     ABORTED = 3
+
+
+class DiagStatus(IntEnum):
+    """PLANT_Diag.STATUS."""
+    OK = 0
+    FEEDBACK_TIMEOUT_HOLD = 1
+    E2E_ERROR = 2
 
 
 class Region(IntEnum):

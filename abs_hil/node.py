@@ -24,6 +24,7 @@ import sys
 import threading
 import time
 from collections import Counter, deque
+from enum import IntEnum
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
@@ -39,7 +40,14 @@ from .params import ScenarioError
 from .scenario import Scenario, load_scenario
 
 STATUS_EVERY_CYCLES = 100      # node status frames at 100 ms with the 1 ms cycle
-NODE_STATE = {"INIT": 0, "RUN": 1, "DEGRADED": 2, "FAILSAFE": 3}
+
+
+class NodeState(IntEnum):
+    """The *_Status frames' NODE_STATE (the DBC's value table; tests/test_enums.py holds them equal)."""
+    INIT = 0
+    RUN = 1
+    DEGRADED = 2
+    FAILSAFE = 3
 
 
 class _Listener(can.Listener):
@@ -90,6 +98,7 @@ class NodeLink:
         self.received: Counter = Counter()
         self.accepted: Counter = Counter()
         self._armed_s: dict[str, float] = {}   # first `stale` query: its reference before any frame
+        self._rejected: dict[str, int] = {}    # E2E rejections per message at the last query
         self._usage0: tuple | None = None      # (monotonic, getrusage) at the start of the cycle loop
         self.cycles_run = 0
         self.delivered = 0         # frames handed to `deliver` (after the receive faults)
@@ -179,6 +188,14 @@ class NodeLink:
         last = self.receivers[name].last_accepted_s
         reference = self._armed_s.setdefault(name, self.now_s) if last is None else last
         return self.now_s - max(reference, self.resumed_s) > cycles * self.scn.plant.frame_period_s
+
+    def rejected_since_last(self, name: str) -> bool:
+        """A `name` frame failed its E2E check (CRC, DLC, counter) since the last call: the node
+        says E2E_ERROR in its own frame's STATUS, the annunciation a corrupt input must cause."""
+        r = self.receivers[name]
+        n = r.crc_errors + r.seq_errors
+        new, self._rejected[name] = n > self._rejected.get(name, 0), n
+        return new
 
     def timed_out(self, name: str) -> bool:
         """The E2E timeout of `name` at now_s (counted once per episode, for the status frame)."""
@@ -386,7 +403,7 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
         if time.monotonic() > deadline:
             raise NodeFailure(f"no {input_name} frame within {scn.clock.startup_timeout_s} s",
                               link.stats(exit_reason="peer lost"))
-        link.send_status(status_message, NODE_STATE["INIT"])
+        link.send_status(status_message, NodeState.INIT)
     lockstep = scn.clock.mode == "lockstep"
     clock = None
     if not lockstep:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from abs_hil.node import NODE_STATE, node_main, open_link, serve
+from abs_hil.node import NodeState, node_main, open_link, serve
 
-from .model import STATUS_REF_TIMEOUT_SAFE_RAMP, make_actuator
+from .model import FeedbackStatus, make_actuator
 
 CONSUMES = ("CONTROLLER_TorqueRef", "PLANT_SimTime")
 
@@ -29,12 +29,14 @@ def run(scn, codec, args) -> dict:
         else:
             state["ref"], state["safe"] = (frame.signals["TORQUE_REF"] if frame is not None else 0.0), False
         fb = actuator.step(state["ref"])
-        status = STATUS_REF_TIMEOUT_SAFE_RAMP if state["safe"] else fb.status
+        status = FeedbackStatus.REF_TIMEOUT_SAFE_RAMP if state["safe"] else fb.status
+        if status == FeedbackStatus.OK and link.rejected_since_last("CONTROLLER_TorqueRef"):
+            status = FeedbackStatus.E2E_ERROR
         link.send("ACTUATOR_Feedback", {"PRESSURE": fb.pressure_pa, "TORQUE_MEAS": fb.torque_nm,
                                         "MOTOR_CURRENT": fb.motor_current_a, "STATUS": status})
 
     def node_state() -> int:
-        return NODE_STATE["DEGRADED"] if state["safe"] else NODE_STATE["RUN"]
+        return NodeState.DEGRADED if state["safe"] else NodeState.RUN
 
     stats = serve(link, "CONTROLLER_TorqueRef", "ACTUATOR_Status", scn.plant.frame_period_s, on_cycle,
                   node_state, hops=2, epoch_s=args.epoch)

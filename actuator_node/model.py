@@ -43,16 +43,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import IntEnum
 
 from .params import ActuatorParams
 
-# ACTUATOR_Feedback.STATUS values (dbc/abs_hil.dbc). The models set OK or CURRENT_LIMIT; the node
-# adds the others (reference timeout, sensor fault, E2E error).
-STATUS_OK = 0
-STATUS_REF_TIMEOUT_SAFE_RAMP = 1
-STATUS_CURRENT_LIMIT = 2
-STATUS_SENSOR_FAULT = 3
-STATUS_E2E_ERROR = 4
+class FeedbackStatus(IntEnum):
+    """ACTUATOR_Feedback.STATUS (the DBC's value table; tests/test_enums.py holds them equal).
+    The models set OK or CURRENT_LIMIT; the node adds the reference timeout and the E2E error."""
+    OK = 0
+    REF_TIMEOUT_SAFE_RAMP = 1
+    CURRENT_LIMIT = 2
+    E2E_ERROR = 4
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,7 @@ class IdealActuator:
             ref = self.torque_max_nm
         self.y_nm += self.alpha * (ref - self.y_nm)
         y = self.y_nm
-        return ActuatorFeedback(y, y / self.gain_nm_per_pa, 0.0, y, STATUS_OK)
+        return ActuatorFeedback(y, y / self.gain_nm_per_pa, 0.0, y, FeedbackStatus.OK)
 
 
 class BldcActuator:
@@ -145,7 +146,7 @@ class BldcActuator:
         self.int_w_a = 0.0        # speed-loop integrator (current)
         self.int_i_v = 0.0        # current-loop integrator (voltage)
         self.prev_ref_nm = 0.0
-        self.status = STATUS_OK
+        self.status = FeedbackStatus.OK
         self.time_s = 0.0
         # extremes since construction (for tests and docs)
         self.peak_current_a = 0.0
@@ -361,7 +362,7 @@ class BldcActuator:
         self.i_a, self.w_rad_s, self.theta_rad, self.p_filt_pa = i, w, th, pf
         self.int_w_a, self.int_i_v, self.v_v = int_w, int_i, v
         self.peak_current_a, self.peak_voltage_v = i_peak, v_peak
-        self.status = STATUS_CURRENT_LIMIT if limited else STATUS_OK
+        self.status = FeedbackStatus.CURRENT_LIMIT if limited else FeedbackStatus.OK
         self.time_s += self.cycle_s
         return fb
 

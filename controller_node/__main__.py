@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 from collections import Counter
 
-from abs_hil.node import NODE_STATE, node_main, open_link, serve
+from abs_hil.node import NodeState, node_main, open_link, serve
 
 from .law import make_controller
 from .modes import Mode, Status
@@ -34,10 +34,13 @@ def run(scn, codec, args) -> dict:
             held.update(TORQUE_REF=out.torque_ref_nm, MODE=out.mode, STATUS=out.status)
             modes[Mode(out.mode).name] += 1
             statuses[Status(out.status).name] += 1
-        link.send("CONTROLLER_TorqueRef", held)
+        if held["STATUS"] == Status.OK and link.rejected_since_last("PLANT_Speeds"):
+            link.send("CONTROLLER_TorqueRef", {**held, "STATUS": Status.E2E_ERROR})
+        else:
+            link.send("CONTROLLER_TorqueRef", held)
 
     def node_state() -> int:
-        return NODE_STATE["FAILSAFE"] if held["MODE"] == Mode.FAILSAFE else NODE_STATE["RUN"]
+        return NodeState.FAILSAFE if held["MODE"] == Mode.FAILSAFE else NodeState.RUN
 
     stats = serve(link, "PLANT_Speeds", "CONTROLLER_Status", scn.plant.frame_period_s, on_cycle, node_state,
                   hops=1, epoch_s=args.epoch)

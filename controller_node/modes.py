@@ -1,4 +1,5 @@
-"""Controller mode and status codes, as the DBC's value tables define them."""
+"""Controller mode and status codes, as the DBC's value tables define them (tests/test_enums.py
+holds them equal)."""
 
 from enum import IntEnum
 

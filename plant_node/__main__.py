@@ -11,9 +11,9 @@ import sys
 import time
 
 from abs_hil.clock import DeadlineClock, Overrun
-from abs_hil.landing import LandingState, Region, region_of
-from abs_hil.node import (NODE_STATE, STATUS_EVERY_CYCLES, NodeFailure, NodeLink, RealtimeNotHeld, Stop, node_main,
-                          open_link, overrun_limits)
+from abs_hil.landing import DiagStatus, LandingState, Region, region_of
+from abs_hil.node import (STATUS_EVERY_CYCLES, NodeFailure, NodeLink, NodeState, RealtimeNotHeld, Stop,
+                          node_main, open_link, overrun_limits)
 from abs_hil.sim import make_plant
 
 CONSUMES = ("ACTUATOR_Feedback", "CONTROLLER_Status", "ACTUATOR_Status")
@@ -42,8 +42,12 @@ def run(scn, codec, args) -> dict:
 
     def send_diag(out, stopped: bool = False) -> None:
         region = Region.STOPPED if stopped else region_of(out.slip, lam, k_c)
+        # Corrupt feedback since the last diagnostic frame: E2E_ERROR, unless the torque is held.
+        rejected = link.rejected_since_last("ACTUATOR_Feedback")
+        status = (DiagStatus.FEEDBACK_TIMEOUT_HOLD if holding else DiagStatus.E2E_ERROR if rejected
+                  else DiagStatus.OK)
         link.send("PLANT_Diag", {"SLIP": out.slip, "MU": out.mu, "DISTANCE": out.distance_m,
-                                 "REGION": region, "STATUS": 1 if holding else 0})
+                                 "REGION": region, "STATUS": status})
 
     try:
         wait_for_peers(link, scn.clock.startup_timeout_s)
@@ -75,7 +79,7 @@ def run(scn, codec, args) -> dict:
             if k % DIAG_EVERY_CYCLES == 0:
                 send_diag(out)
             if k % STATUS_EVERY_CYCLES == 0:
-                link.send_status("PLANT_Status", NODE_STATE["RUN"])
+                link.send_status("PLANT_Status", NodeState.RUN)
             if lockstep:
                 link.now_s = k * period
                 fb = link.wait_frame("ACTUATOR_Feedback", scn.clock.frame_timeout_s)

@@ -8,7 +8,7 @@ import math
 import pytest
 
 from abs_hil.params import ScenarioError, build
-from actuator_node.model import (STATUS_CURRENT_LIMIT, STATUS_OK, ActuatorFeedback, BldcActuator,
+from actuator_node.model import (FeedbackStatus, ActuatorFeedback, BldcActuator,
                                  IdealActuator, make_actuator)
 from actuator_node.params import ActuatorParams, BldcParams
 
@@ -33,7 +33,7 @@ def test_ideal_lag0_torque_equals_reference():
         fb = act.step(ref)
         assert fb.torque_nm == ref and fb.torque_true_nm == ref
         assert fb.pressure_pa == pytest.approx(ref / gain)
-        assert fb.status == STATUS_OK
+        assert fb.status == FeedbackStatus.OK
 
 
 def test_ideal_lag_step_response():
@@ -155,7 +155,7 @@ def test_sensor_lag_is_first_order():
 def test_feedback_is_reported_before_advancing():
     act = BldcActuator(ActuatorParams(), CYCLE)
     first = act.step(20000.0)
-    assert first == ActuatorFeedback(0.0, 0.0, 0.0, 0.0, STATUS_OK)   # the initial state
+    assert first == ActuatorFeedback(0.0, 0.0, 0.0, 0.0, FeedbackStatus.OK)   # the initial state
     assert act.i_a > 0.0 and act.theta_rad > 0.0                     # but the state has moved
     for _ in range(30):
         before = act.feedback()
@@ -190,8 +190,8 @@ def test_step_5knm_fast_well_damped_within_limits():
     b = p.bldc
     assert act.peak_voltage_v <= b.supply_voltage_v
     assert act.peak_current_a <= 1.01 * b.current_limit_a
-    assert any(fb.status == STATUS_CURRENT_LIMIT for fb in fbs[:30])   # the approach uses it
-    assert all(fb.status == STATUS_OK for fb in fbs[-100:])
+    assert any(fb.status == FeedbackStatus.CURRENT_LIMIT for fb in fbs[:30])   # the approach uses it
+    assert all(fb.status == FeedbackStatus.OK for fb in fbs[-100:])
     assert abs(act.w_rad_s) < 1.0
 
 
@@ -270,7 +270,7 @@ def test_anti_windup_after_long_saturated_request():
     p = ActuatorParams()
     act = BldcActuator(p, CYCLE)
     fbs = run(act, 20000.0, 500)
-    assert sum(fb.status == STATUS_CURRENT_LIMIT for fb in fbs) >= 5
+    assert sum(fb.status == FeedbackStatus.CURRENT_LIMIT for fb in fbs) >= 5
     assert abs(act.int_w_a) <= p.bldc.current_limit_a
     fbs = run(act, 5000.0, 150)
     meas = [fb.torque_nm for fb in fbs]
@@ -285,7 +285,7 @@ def test_anti_windup_beyond_actuator_capacity():
     p = bldc_params(torque_max_nm=40000.0, sensor_range_pa=30e6)
     act = BldcActuator(p, CYCLE)
     fbs = run(act, 40000.0, 1000)
-    assert all(fb.status == STATUS_CURRENT_LIMIT for fb in fbs[-500:])   # stalled at the limit
+    assert all(fb.status == FeedbackStatus.CURRENT_LIMIT for fb in fbs[-500:])   # stalled at the limit
     assert fbs[-1].torque_true_nm < 40000.0
     assert abs(act.int_w_a) <= p.bldc.current_limit_a
     fbs = run(act, 10000.0, 200)

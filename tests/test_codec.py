@@ -35,7 +35,7 @@ EXPECTED_CHOICES = {
                                          3: "LOCKED_WHEEL_RELEASE", 4: "LOW_SPEED_DROPOUT",
                                          5: "E2E_ERROR"},
     ("ACTUATOR_Feedback", "STATUS"): {0: "OK", 1: "REF_TIMEOUT_SAFE_RAMP", 2: "CURRENT_LIMIT",
-                                      3: "SENSOR_FAULT", 4: "E2E_ERROR"},
+                                      4: "E2E_ERROR"},
     ("PLANT_Diag", "REGION"): {0: "HEALTHY", 1: "LIGHT", 2: "DEEP", 3: "STOPPED"},
     ("PLANT_Diag", "STATUS"): {0: "OK", 1: "FEEDBACK_TIMEOUT_HOLD", 2: "E2E_ERROR"},
     ("PLANT_SimTime", "LANDING_STATE"): {0: "WAITING", 1: "BRAKING", 2: "STOPPED", 3: "ABORTED"},

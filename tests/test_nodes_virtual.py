@@ -16,14 +16,14 @@ from abs_hil.sim import run_landing
 from abs_hil.summary import summarize
 
 
-def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
+def land_on_virtual_bus(log_path, channel, extra=()):
+    """The three nodes' loops on threads, lock-step, over python-can's virtual bus, recorded."""
     sets = ["initial.aircraft_speed_mps=8", "initial.wheel_ground_speed_mps=8", "clock.mode=lockstep",
-            "can.interface=virtual", "can.channel=abs-hil-test"]
+            "can.interface=virtual", f"can.channel={channel}", *extra]
     scn = load_scenario(None, sets)
     codec = Codec.load()
     args = build_parser("plant").parse_args([])
-    recorder = can.Bus(interface="virtual", channel="abs-hil-test")
-    log_path = tmp_path / "bus.log"
+    recorder = can.Bus(interface="virtual", channel=channel)
     writer = can.Logger(str(log_path))
     notifier = can.Notifier(recorder, [writer])
     results = {}
@@ -41,7 +41,12 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     notifier.stop()
     writer.stop()
     recorder.shutdown()
+    return scn, codec, results
 
+
+def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
+    log_path = tmp_path / "bus.log"
+    scn, codec, results = land_on_virtual_bus(log_path, "abs-hil-test")
     assert results["plant"]["exit_reason"] == "stopped"
     assert results["controller"]["exit_reason"] == "landing ended"
     assert results["actuator"]["exit_reason"] == "landing ended"
@@ -59,6 +64,19 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     cycles = log.frames["PLANT_Speeds"]
     assert cycles == pytest.approx(sim["stop_time_s"] / scn.plant.frame_period_s, abs=2)
     assert log.frames["CONTROLLER_TorqueRef"] == cycles == log.frames["ACTUATOR_Feedback"]
+
+
+def test_a_rejected_input_frame_is_annunciated_as_e2e_error(tmp_path):
+    """Duplicated speed frames (the copy fails the counter check) make the controller say
+    E2E_ERROR in its reference's STATUS, on the bus, for as long as the fault lasts."""
+    log_path = tmp_path / "bus.log"
+    scn, codec, results = land_on_virtual_bus(log_path, "abs-hil-e2e-error", [
+        "faults=[{kind: duplicate, node: controller, path: rx, message: PLANT_Speeds, start_s: 0.5, end_s: 0.7}]"])
+    assert results["plant"]["exit_reason"] == "stopped"
+    log = read_log(log_path, codec, scn)
+    episodes = [t for t, what in log.events if what == "controller E2E_ERROR"]
+    assert len(episodes) == 1 and episodes[0] == pytest.approx(0.5, abs=0.002)   # one, from the onset
+    assert results["controller"]["e2e"]["PLANT_Speeds"]["counts"]["REPEATED"] == 200   # 0.2 s of 1 ms frames
 
 
 def test_an_error_in_the_receive_path_is_counted_not_silent(monkeypatch):
