@@ -8,18 +8,16 @@ peak slip, deep slip, frames lost or rejected.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 
-from .faults import FaultParams
 from .calibration import resolve_time_scale
 from .orchestrator import run_rig, stop_signals
 from .runfolder import write_json
 from .stamp import stamp, stamp_line
-from .scenario import Scenario
+from .scenario import Scenario, from_mapping
 
 ONSET_S = 5.0        # every fault starts here (mid-braking, about 53 m/s)
 WINDOW_S = 1.0       # faults with an end last this long
@@ -65,6 +63,37 @@ def matrix(period_s: float) -> list[tuple[str, str, list[dict]]]:
     ]
 
 
+# What a node does when an input stops coming (abs_hil/buslog.py ANNUNCIATED), by node.
+TIMEOUT_REACTIONS = {"controller": ("controller SPEED_TIMEOUT", "controller FAILSAFE"),
+                     "actuator": ("actuator REF_TIMEOUT_SAFE_RAMP",),
+                     "plant": ("plant FEEDBACK_TIMEOUT_HOLD",)}
+# Who receives what a sensor fault on the plant's transmit path hits.
+SENSOR_READER = "controller"
+
+
+def must_annunciate(fault: dict) -> tuple[str, ...]:
+    """The annunciations that `fault` itself must cause: a row's detection is credited to these
+    alone, not to whatever comes first after the onset (a host stall's E2E timeout, say).
+    Empty where no check can see the fault: a constant delay keeps the counter sequence and
+    stays under the E2E timeout, and the kernel filter keeps a babbler's ids from every node."""
+    kind = fault["kind"]
+    node = fault.get("node", "controller")
+    e2e = lambda *what: tuple(f"{node} {w}" for w in what)     # noqa: E731
+    if kind in ("loss", "burst_loss"):
+        return e2e("E2E_ERROR", "E2E_SEQ_ERRORS", "FRAMES_LOST", "E2E_TIMEOUTS") + TIMEOUT_REACTIONS[node]
+    if kind in ("jitter", "duplicate", "reorder"):
+        return e2e("E2E_ERROR", "E2E_SEQ_ERRORS", "FRAMES_LOST")
+    if kind in ("corrupt_crc", "wrong_dlc"):
+        return e2e("E2E_ERROR", "E2E_CRC_ERRORS", "E2E_TIMEOUTS") + TIMEOUT_REACTIONS[node]
+    if kind in ("corrupt_data", "stuck_sensor", "noisy_sensor"):   # only the law's plausibility checks
+        reader = node if kind == "corrupt_data" else SENSOR_READER
+        return (f"{reader} SPEED_IMPLAUSIBLE", f"{reader} LOCKED_WHEEL_RELEASE", f"{reader} FAILSAFE")
+    if kind == "kill":     # the killed node's peer times out on its frames
+        peer = {"controller": "actuator", "actuator": "plant"}[node]
+        return (f"{peer} E2E_TIMEOUTS",) + TIMEOUT_REACTIONS[peer]
+    return ()             # delay, babble
+
+
 def deep_episodes(t: np.ndarray, slip: np.ndarray, k_c: float) -> list[tuple[float, float]]:
     """(start, end) of each run of samples above k_c."""
     out, start = [], None
@@ -88,7 +117,9 @@ def judge(name: str, kind: str, faults: list[dict], run_dir: Path, summary: dict
     if started and all(f["kind"] in ("kill", "babble") for f in faults):
         onset = min(started)
     events = [e for e in summary.get("events", []) if e["time_s"] >= onset - 1e-9]
-    first = events[0] if events else None
+    expected = tuple(dict.fromkeys(w for f in faults for w in must_annunciate(f)))
+    first = next((e for e in events if e["what"] in expected), None)
+    other = next((e for e in events if e["what"] not in expected), None)
     nodes = stats["nodes"].values()
     engaged = any(n.get("samples_by_mode", {}).get("FAILSAFE", 0) or n.get("safe_ramp_cycles", 0) or
                   n.get("feedback_hold_cycles", 0) or n.get("samples_by_status", {}).get("LOCKED_WHEEL_RELEASE", 0)
@@ -112,8 +143,9 @@ def judge(name: str, kind: str, faults: list[dict], run_dir: Path, summary: dict
     if kind == "kill":
         ok = ok and latency is not None and latency <= 5 * period_s + 1e-9
     return {
-        "fault": name, "faults": faults, "detected": first is not None,
+        "fault": name, "faults": faults, "detected": first is not None, "must_annunciate": list(expected),
         "detected_by": first["what"] if first else "", "detection_latency_s": latency,
+        "first_other_annunciation": ({"what": other["what"], "after_s": other["time_s"] - onset} if other else None),
         "failsafe_engaged": bool(engaged), "annunciated": annunciated, "stopped": summary["stopped"],
         "stop_time_s": summary["stop_time_s"], "stop_distance_m": dist, "distance_change": change,
         "peak_slip_after_1s": summary["max_slip_after_1s"], "deep_slip_s": summary["time_in_region_s"]["deep"],
@@ -122,9 +154,13 @@ def judge(name: str, kind: str, faults: list[dict], run_dir: Path, summary: dict
     }
 
 
+def with_faults(scn: Scenario, faults: list[dict]) -> Scenario:
+    """`scn` with these faults, through the scenario loader: every range and choice is checked."""
+    return from_mapping({**scn.as_dict(), "faults": faults})
+
+
 def run_campaign(scn: Scenario, out_dir: Path, only: list[str] | None = None) -> dict:
-    scn = dataclasses.replace(scn, controller=dataclasses.replace(scn.controller, type="ablf"),
-                              clock=dataclasses.replace(scn.clock, mode="realtime"), faults=())
+    scn = from_mapping(scn.as_dict(), ["controller.type=ablf", "clock.mode=realtime", "faults=[]"])
     period = scn.plant.frame_period_s
     with stop_signals() as caught:    # a signal ends the row under way, and no other starts
         scale = resolve_time_scale(scn, out_dir / "calibration")   # one time scale for every row
@@ -135,9 +171,8 @@ def run_campaign(scn: Scenario, out_dir: Path, only: list[str] | None = None) ->
                 break
             if only and not any(o in name for o in only):
                 continue
-            params = tuple(FaultParams(**f) for f in faults)
             run_dir = _mkdir(out_dir / f"{i:02d}-{faults[0]['kind']}")
-            summary, _ = run_rig(dataclasses.replace(scn, faults=params), run_dir, progress=False, time_scale=scale)
+            summary, _ = run_rig(with_faults(scn, faults), run_dir, progress=False, time_scale=scale)
             row = judge(name, kind, faults, run_dir, summary, base_summary, period)
             rows.append(row)
             print(f"  {'pass' if row['pass'] else 'FAIL'}  {name}: {_cells(row)[2:]}", flush=True)
@@ -161,7 +196,9 @@ def _mkdir(p: Path) -> Path:
 def _cells(r: dict) -> list[str]:
     lat = f"{r['detection_latency_s'] * 1e3:.0f} ms" if r["detection_latency_s"] is not None else "-"
     yn = lambda b: "yes" if b else "no"   # noqa: E731
-    return [r["fault"], ("by " + r["detected_by"] + f" after {lat}") if r["detected"] else "no",
+    detected = (("by " + r["detected_by"] + f" after {lat}") if r["detected"] else
+                "no" if r.get("must_annunciate", True) else "not by design")
+    return [r["fault"], detected,
             yn(r["failsafe_engaged"]), yn(r["annunciated"]), yn(r["stopped"]),
             f"{r['stop_distance_m']:.1f} m ({r['distance_change'] * 100:+.1f} %)", f"{r['peak_slip_after_1s']:.3f}",
             f"{r['deep_slip_s'] * 1e3:.0f} ms", f"{r['frames_lost']} / {r['frames_rejected']}",
@@ -177,9 +214,12 @@ def markdown(result: dict) -> str:
                if "stamp" in result else []),
              f"Fault-free: {ff['stop_time_s']:.2f} s, {ff['stop_distance_m']:.1f} m, max slip after 1 s "
              f"{ff['max_slip_after_1s']:.3f}. Every fault starts at t = {result['onset_s']} s.",
-             f"The fault-free run itself shows {result.get('fault_free_events', 0)} annunciations (E2E timeouts "
-             "when the host stalls a node for a few frame periods); \"detected\" names the first annunciation "
-             "after the onset, which can be such a stall rather than the fault.",
+             f"The fault-free run itself shows {result.get('fault_free_events', 0)} annunciations. \"Detected\" "
+             "names the first annunciation after the onset of those the fault itself must cause "
+             "(`must_annunciate` in abs_hil/campaign.py: for a kill the peer's timeout, for a bad CRC the "
+             "receiver's CRC count and E2E_ERROR); any other annunciation is not credited (faults.json has "
+             "the first one per row). \"Not by design\": no check can see that fault (a constant delay "
+             "under the E2E timeout; a babbler's ids, which the kernel filter keeps from every node).",
              "For the sensor faults the slip figures are those the faulty sensor reports (the logged speed frames).",
              "Pass: the aircraft stops and any deep slip over 200 ms is annunciated; loss, delay, jitter, "
              "duplicates and reordering also keep the distance within 3 %; a killed controller is "

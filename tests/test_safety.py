@@ -158,7 +158,46 @@ def test_deep_slip_episodes_and_matrix_shape():
                      "corrupt_data", "wrong_dlc", "babble", "kill", "stuck_sensor", "noisy_sensor"}
     delays = [f["delay_s"] for name, _, faults in rows for f in faults if f["kind"] in ("delay", "jitter")]
     assert max(delays) == pytest.approx(0.010)          # up to 2 periods, as the acceptance asks
-    from abs_hil.faults import FaultParams
-    for _, _, faults in rows:
-        for f in faults:
-            FaultParams(**f)                             # every row is a valid fault
+    from abs_hil.campaign import with_faults
+    from abs_hil.scenario import Scenario
+    for _, _, faults in rows:                            # every row passes the scenario loader's checks
+        assert [f.kind for f in with_faults(Scenario(), faults).faults] == [f["kind"] for f in faults]
+
+
+def test_the_fault_matrix_cannot_take_an_invalid_fault():
+    from abs_hil.campaign import with_faults
+    from abs_hil.params import ScenarioError
+    from abs_hil.scenario import Scenario
+    with pytest.raises(ScenarioError, match=r"^faults\[0\]\.rate"):
+        with_faults(Scenario(), [{"kind": "loss", "rate": 1.5}])      # FaultParams(**f) took it
+
+
+def test_detection_is_credited_to_what_the_fault_must_cause(tmp_path):
+    """A host stall's timeout that comes first is not the fault's detection (docs/faults.md once
+    credited "controller E2E_TIMEOUTS after 0 ms" to a noisy sensor)."""
+    import json
+
+    import numpy as np
+
+    from abs_hil.buslog import ANNUNCIATED
+    from abs_hil.campaign import judge, matrix, must_annunciate
+    names = {f"{m.split('_')[0].lower()} {n}" for (m, _), ns in ANNUNCIATED.items() for n in ns}
+    names |= {f"{node} {c}" for node in ("plant", "controller", "actuator")
+              for c in ("E2E_CRC_ERRORS", "E2E_SEQ_ERRORS", "E2E_TIMEOUTS", "FRAMES_LOST")}
+    for _, _, faults in matrix(0.001):
+        assert set(must_annunciate(faults[0])) <= names      # each one a real annunciation
+    kill = [{"kind": "kill", "node": "controller", "start_s": 5.0, "end_s": 6.0}]
+    assert must_annunciate(kill[0]) == ("actuator E2E_TIMEOUTS", "actuator REF_TIMEOUT_SAFE_RAMP")
+    assert must_annunciate({"kind": "delay", "node": "controller"}) == ()
+    (tmp_path / "stats.json").write_text(json.dumps({"nodes": {"plant": {"crc_errors": 0, "counter_errors": 0,
+                                                                         "frames_lost": 0}}}))
+    np.savetxt(tmp_path / "trace.csv", [[0.0, 0.1], [6.0, 0.1]], delimiter=",", header="time_s,slip", comments="")
+    summary = {"bus_faults": [[5.001, "kill controller"]], "stopped": True, "k_c": 0.3, "stop_distance_m": 650.0,
+               "stop_time_s": 17.8, "max_slip_after_1s": 0.26, "time_in_region_s": {"deep": 0.0},
+               "events": [{"time_s": 5.001, "what": "plant E2E_TIMEOUTS"},          # a stall, first
+                          {"time_s": 5.004, "what": "actuator REF_TIMEOUT_SAFE_RAMP"}]}
+    row = judge("controller killed", "kill", kill, tmp_path, summary, {"stop_distance_m": 646.0}, 0.001)
+    assert row["detected_by"] == "actuator REF_TIMEOUT_SAFE_RAMP"
+    assert row["detection_latency_s"] == pytest.approx(0.003)
+    assert row["first_other_annunciation"] == {"what": "plant E2E_TIMEOUTS", "after_s": 0.0}
+    assert row["pass"]
