@@ -8,18 +8,22 @@ CONTROLLER ?= ablf
 SET        ?=
 PYTEST_ARGS ?=
 
-.PHONY: venv test unit integration sim hil compare shell clean faults bench docs
+.PHONY: venv test lint unit integration sim hil compare shell clean faults bench docs
 
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[test,lint]'
 	@touch $@
 
-## test: unit tests, then the integration tests on a real vcan0 (native, or inside a UML guest)
-test: unit integration
+## test: lint, unit tests, then the integration tests on a real vcan0 (native, or inside a UML guest)
+test: lint unit integration
+
+## lint: ruff (pycodestyle + pyflakes; config in pyproject.toml)
+lint: $(STAMP)
+	$(PY) -m ruff check .
 
 unit: $(STAMP)
 	$(PY) -m pytest -m "not vcan" $(PYTEST_ARGS)

@@ -919,7 +919,8 @@ def render_markdown(results: dict) -> str:
     if pf:
         L += ["", "## Platform primitives", "", "| primitive | cost |", "|---|---|",
               f"| time.monotonic() | {_cell(pf.get('monotonic_us'), 1, 'us')} |",
-              f"| thread hand-off (queue.put -> get in another thread) | {_cell(pf.get('thread_handoff_us'), 1, 'us')} |"]
+              "| thread hand-off (queue.put -> get in another thread) | "
+              f"{_cell(pf.get('thread_handoff_us'), 1, 'us')} |"]
         if "bus_send_us" in pf:
             L += [f"| python-can bus.send on vcan0 (as the nodes send) | {_cell(pf['bus_send_us'], 1, 'us')} |",
                   f"| socket.send of the same frame | {_cell(pf['socket_send_us'], 1, 'us')} |",
@@ -973,8 +974,9 @@ def target_notes(res: dict, targets: list[dict]) -> list[str]:
                 f"{platform}; the recorder is a fourth process that receives every frame. The virtual bus (one "
                 f"process, threads) is no way out here: {_f(virt, 'x')}, a thread hand-off costs "
                 f"{_f(_med(pf.get('thread_handoff_us')), 'us')}. Would move: a native kernel with vcan (not measurable "
-                "on this host; natively a clock read costs 0.04 us and a thread hand-off 5-40 us). Receiving on the node's own thread, one-syscall sends and a batched recorder did "
-                "not move it in the guest (docs/bench.md).")
+                "on this host; natively a clock read costs 0.04 us and a thread hand-off 5-40 us). The nodes "
+                "receive on their own thread (no Notifier hand-off); what a cycle costs per process is in "
+                "docs/cycle-cost.md.")
         elif "misses" in name:
             notes.append(
                 f"{name}: {_f(t['value'], t['unit'])}. Bound: one period must hold the three hops ({platform}), "

@@ -344,7 +344,7 @@ def _enlarge_receive_buffer(bus: can.BusABC, size: int = 32 << 20) -> None:
 
 def _last_line(path: Path) -> str:
     try:
-        lines = [l for l in path.read_text().splitlines() if l.strip()]
+        lines = [line for line in path.read_text().splitlines() if line.strip()]
     except OSError:
         return ""
     return lines[-1].strip() if lines else ""

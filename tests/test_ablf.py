@@ -87,9 +87,9 @@ def test_closed_loop_error_dynamics_match_design():
 
 def test_slip_stays_below_kc_and_settles():
     rows = _closed_loop(seconds=3.0)
-    assert max(l for _, l, _ in rows) < 0.3
-    late = [l for t, l, _ in rows if t >= 1.0]
-    assert max(abs(l - 0.25) for l in late) < 0.01
+    assert max(slip for _, slip, _ in rows) < 0.3
+    late = [slip for t, slip, _ in rows if t >= 1.0]
+    assert max(abs(slip - 0.25) for slip in late) < 0.01
 
 
 @pytest.mark.parametrize("v0", [20.0, 45.0, 72.0, 95.0])

@@ -142,7 +142,8 @@ def test_time_scale_key_takes_a_number_or_auto_only():
 def test_verdict_says_real_time_was_not_held_when_a_node_breached():
     scn = load_scenario(None)
     ok = {"cycles": 100, "deadline_misses": 0, "realtime_breach": None}
-    bad = {"cycles": 100, "deadline_misses": 12, "realtime_breach": {"node": "plant", "what": "late", "wall_time_s": 3.0}}
+    bad = {"cycles": 100, "deadline_misses": 12,
+           "realtime_breach": {"node": "plant", "what": "late", "wall_time_s": 3.0}}
     held = realtime_verdict(scn, {"plant": ok, "controller": ok}, None)
     assert held["realtime_held"] is True and held["overruns"]["plant"]["deadline_misses"] == 0
     lost = realtime_verdict(scn, {"plant": bad, "controller": ok}, None)

@@ -34,7 +34,8 @@ def faulty_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("faults")
     (d / "faulty.yaml").write_text(FAULTS)
     out = d / "run"
-    proc = subprocess.run([sys.executable, "-m", "abs_hil", "run", str(d / "faulty.yaml"), "--quiet", "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "abs_hil", "run", str(d / "faulty.yaml"), "--quiet",
+                           "--out", str(out)],
                           capture_output=True, text=True, timeout=600, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr + proc.stdout
     return out, json.loads((out / "summary.json").read_text())

@@ -169,8 +169,9 @@ def pbm_landing():
 
 @pytest.mark.slow
 def test_pbm_stops_later_and_longer_than_ablf(ablf_landing, pbm_landing):
-    (a, _), (p, trace) = ablf_landing, pbm_landing
-    assert a.time_s == pytest.approx(17.73, abs=0.02) and a.distance_m == pytest.approx(644.7, abs=0.5)
+    (a, _), (p, _) = ablf_landing, pbm_landing
+    # ABLF as the paper has it (Table 3: 17 s, 625 m, within the rig's 5 %), not its own last output
+    assert a.time_s == pytest.approx(17.0, rel=0.05) and a.distance_m == pytest.approx(625.0, rel=0.05)
     assert p.stopped and p.aircraft_speed_mps < 0.1
     assert p.time_s > a.time_s and p.distance_m > a.distance_m
     # tuned figures (docs/pbm.md): 21.03 s, 779.2 m, i.e. 1.19 x and 1.21 x ABLF
@@ -209,11 +210,14 @@ def test_pbm_on_the_rig_with_the_bldc_actuator():
     from abs_hil.scenario import load_scenario
     from abs_hil.sim import run_landing
     from abs_hil.summary import summarize
+    ablf_scn = load_scenario(None, ["controller.type=ablf", "actuator.model=bldc"])
+    ablf = run_landing(ablf_scn)
+    a = summarize(ablf.trace, ablf_scn, stopped=ablf.stopped, source="sim")
     scn = load_scenario(None, ["controller.type=pbm", "actuator.model=bldc"])
     landing = run_landing(scn)
     s = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
-    assert s["stopped"]
-    assert 1.15 < s["stop_distance_m"] / 646.0 < 1.6            # ABLF with the BLDC: 17.75 s, 646.0 m
+    assert s["stopped"] and a["stopped"]
+    assert 1.15 < s["stop_distance_m"] / a["stop_distance_m"] < 1.6     # against ABLF on the same rig
     assert s["time_in_region_s"]["deep"] > 1.0
     v, slip = landing.trace["aircraft_speed_mps"], landing.trace["slip"]
     assert slip[(v >= 25.0) & (v <= 50.0)].mean() == pytest.approx(0.25, abs=0.08)

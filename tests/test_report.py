@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from abs_hil.cli import main
-from abs_hil.figures import FIGURES, _colors, _labels, PIXELS, Run, downsample_indices, draw_all, load_run, path_thin_indices
+from abs_hil.figures import (FIGURES, PIXELS, Run, _colors, _labels, downsample_indices, draw_all, load_run,
+                             path_thin_indices)
 from abs_hil.report import PAPER, build_report
 from abs_hil.scenario import load_scenario
 from abs_hil.summary import summarize

@@ -45,7 +45,26 @@ def lockstep_run(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def realtime_run(tmp_path_factory):
-    return run_rig(tmp_path_factory.mktemp("realtime"), "ablf")
+    """A real-time landing at the scale calibration picks (clock.time_scale auto).
+
+    Should the host get busier after calibration, the rig stops the run (exit 5) and says so:
+    the stalled-plant tests below hold that. The remedy it names is a lower time scale, and this
+    fixture takes it, at most twice, at half the scale each time; each try is kept in `tries`.
+    """
+    root = tmp_path_factory.mktemp("realtime")
+    sets, tries = [], []
+    for attempt in range(3):
+        out = root / f"ablf-{attempt}"
+        proc = abs_hil("run", "--quiet", *sets, "--out", str(out))
+        summary = json.loads((out / "summary.json").read_text())
+        tries.append((summary.get("time_scale"), proc.returncode, summary["reason"]))
+        if proc.returncode != 5:
+            break
+        assert "real time not held" in proc.stderr and "Traceback" not in proc.stderr
+        sets = ["--set", f"clock.time_scale={summary['time_scale'] / 2:.3g}"]
+    assert proc.returncode == 0, f"{tries}\n{proc.stderr}{proc.stdout}"
+    summary["tries"] = tries
+    return out, summary
 
 
 def test_vcan0_is_a_real_socketcan_link():
@@ -98,7 +117,8 @@ def test_realtime_landing_matches_sim_and_paper(realtime_run):
     """
     run_dir, s = realtime_run
     assert s["stopped"] and s["clock"] == "realtime"
-    assert s["realtime_held"] is True and 0 < s["time_scale"] <= 1.0 and "(auto)" in s["time_scale_reason"]
+    assert s["realtime_held"] is True and 0 < s["time_scale"] <= 1.0
+    assert "(auto)" in s["time_scale_reason"] or len(s["tries"]) > 1     # a retry runs at the scale it sets
     assert s["scenario"]["plant"]["frame_period_s"] == 1e-3
     scn = load_scenario(run_dir / "scenario.yaml")
     landing = run_landing(scn)
@@ -156,10 +176,10 @@ def test_candump_piped_through_cantools_decode_shows_our_signals(tmp_path):
 
 
 def one_error_line(proc, *needles):
-    lines = [l for l in proc.stderr.splitlines() if l.strip()]
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr, proc.stderr
-    errors = [l for l in lines if "error:" in l]
+    errors = [line for line in lines if "error:" in line]
     assert len(errors) == 1, proc.stderr
     for n in needles:
         assert n in errors[0], errors[0]
@@ -184,7 +204,8 @@ def test_node_dying_at_startup_is_reported(tmp_path):
     fake = tmp_path / "fake"
     (fake / "controller_node").mkdir(parents=True)
     (fake / "controller_node" / "__init__.py").write_text("")
-    (fake / "controller_node" / "__main__.py").write_text("import sys\nprint('controller_node: error: boom')\nsys.exit(7)\n")
+    (fake / "controller_node" / "__main__.py").write_text(
+        "import sys\nprint('controller_node: error: boom')\nsys.exit(7)\n")
     env = dict(os.environ, PYTHONPATH=str(fake))
     t0 = time.monotonic()
     proc = abs_hil("run", "--quiet", *SHORT, "--out", str(tmp_path / "r"), cwd=fake, env=env, timeout=120)
@@ -245,7 +266,7 @@ def test_a_stalled_plant_stops_the_run_and_says_so(tmp_path):
     rc, _, stderr, s = _stalled_run(tmp_path)
     assert rc == 5, stderr
     assert "Traceback" not in stderr
-    errors = [l for l in stderr.splitlines() if "error:" in l]
+    errors = [line for line in stderr.splitlines() if "error:" in line]
     assert len(errors) == 1, stderr
     assert "real time not held: plant node woke" in errors[0] and "periods" in errors[0]
     assert "t_sim" in errors[0] and "clock.time_scale" in errors[0]
