@@ -103,6 +103,27 @@ class SimClock(can.Listener):
         return self.t + min((time.monotonic() - self.at) * self.time_scale, 0.05)
 
 
+class FrameCount(can.Listener):
+    """How many frames the recorder has taken off its socket, so shutdown can wait for the last."""
+
+    def __init__(self) -> None:
+        self.n = 0
+
+    def on_message_received(self, msg: can.Message) -> None:
+        self.n += 1
+
+
+def drain(seen: FrameCount, quiet_s: float = 0.2, limit_s: float = 120.0) -> None:
+    """Wait while the recorder still takes frames off its socket (the nodes have stopped sending):
+    a recorder slowed by a tracer or a loaded host can be seconds behind, and stopping it at once
+    would cut the log short (seen under strace: a landing's last 0.7 s missing from bus.log)."""
+    deadline = time.monotonic() + limit_s
+    last = -1
+    while seen.n != last and time.monotonic() < deadline:
+        last = seen.n
+        time.sleep(quiet_s)
+
+
 class BusFaults:
     """Faults the orchestrator carries out itself: a babbling node (can-utils' cangen flooding
     unknown, highest- and lowest-priority ids) and a node killed and restarted.
@@ -242,6 +263,8 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
         listeners.append(prog)
     sim_clock = SimClock(codec, realtime, scale)
     listeners.append(sim_clock)
+    seen = FrameCount()
+    listeners.append(seen)
     notifier = can.Notifier(bus, listeners, timeout=0.1)
     procs: dict[str, subprocess.Popen] = {}
     reason, code = "stopped", 0
@@ -299,7 +322,7 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
     finally:
         bus_faults.stop_babble()
         _stop(procs)
-        time.sleep(0.05)        # the last frames on the socket reach the writers
+        drain(seen)             # the last frames on the socket reach the writers
         notifier.stop(timeout=1.0)
         for w in writers:
             w.stop()           # flushes and closes: the log is decodable up to this moment

@@ -49,8 +49,14 @@ def test_saturation_and_low_speed_dropout():
     out = c.step(30.0, 0.0)
     assert out.torque_ref_nm == 0.0 and out.status == Status.LOCKED_WHEEL_RELEASE
     assert c.step(30.0, 0.69 * 30.0 / 0.3).torque_ref_nm == 0.0            # slip 0.31 > k_c
-    # inside the barrier but far above lambda*, f/g dominates and u stays clipped at >= 0
-    assert c.step(30.0, 0.72 * 30.0 / 0.3).torque_ref_nm >= 0.0
+    # inside the barrier above lambda* (slip 0.28) the step is law (27) itself, unclipped ...
+    v = 30.0
+    w = v * (1 - 0.28) / c.params.model.wheel.radius_m
+    raw = ablf_torque_nm(c.model.f(v, w), c.model.g(v), 0.28 - 0.25, 100.0, 0.3, 0.05)
+    assert 0.0 < raw < 20000.0 and c.step(v, w).torque_ref_nm == pytest.approx(raw)
+    # ... and where law (27) asks for a negative torque (a large f), the output is clipped to 0
+    c.model.f = lambda v_, w_: 1e6
+    assert ablf_torque_nm(1e6, c.model.g(v), 0.03, 100.0, 0.3, 0.05) < 0.0 and c.step(v, w).torque_ref_nm == 0.0
     capped = AblfController(ControllerParams(torque_max_nm=1500.0), 0.1)
     assert capped.step(72.0, 240.0).torque_ref_nm == 1500.0              # unsaturated value 1989 N*m
 

@@ -141,11 +141,14 @@ def test_results_schema_of_a_quick_run(tmp_path):
     figures = list(_figures(on_disk))
     assert len(figures) > 30
     for path, fig in figures:
-        assert fig["n"] >= 0, path
         if fig["n"]:
             assert fig["min"] <= fig["median"] <= fig["max"], path
+        else:                                   # an empty figure says nothing, as None
+            assert fig["median"] is fig["min"] is fig["max"] is None, path
+    assert sum(fig["n"] > 0 for _, fig in figures) > 30     # and most of them were measured
     targets = {t["target"]: t for t in on_disk["targets"]}
-    assert targets["plant <= 2 us per 20 us step"]["met"] in (True, False)
+    plant = targets["plant <= 2 us per 20 us step"]
+    assert plant["met"] is (plant["value"] <= 2.0)            # judged from its own figure
     assert any(t["met"] is None for t in targets.values())      # the skipped bus parts
     md = (tmp_path / "results.md").read_text()
     assert m["cpu_model"] in md and f"Python {m['python']}" in md
@@ -299,7 +302,7 @@ def test_no_layout_for_big_endian_multiplexed_or_unprotected_messages():
 
 # -- the table CRC equals crccheck --------------------------------------------------------------------
 
-from test_e2e import reference_crc8_sae_j1850 as _bitwise_crc8_sae_j1850  # noqa: E402  (the one reference)
+from reference_crc import reference_crc8_sae_j1850 as _bitwise_crc8_sae_j1850  # noqa: E402  (the one reference)
 
 
 def test_table_crc_equals_crccheck_for_every_id_and_random_payloads():

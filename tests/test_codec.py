@@ -424,17 +424,18 @@ def test_virtual_bus_round_trip_with_filters(codec):
     assert got[0].signals == pytest.approx(SAMPLES["PLANT_Speeds"], abs=1e-3)
 
 
-def test_virtual_bus_filters_in_software(codec):
-    # python-can 4.6: VirtualBus._recv_internal reports already_filtered=False, so BusABC.recv applies
-    # can_filters in Python; socketcan instead installs them as CAN_RAW_FILTER in the kernel.
+def test_the_filters_keep_other_messages_out(codec):
+    # Through python-can's public API: a bus opened with the codec's filters for PLANT_Speeds
+    # never returns the PLANT_Diag sent before it (socketcan filters in the kernel, virtual in Python).
     channel = f"abs-hil-{uuid.uuid4().hex}"
     with can.Bus(interface="virtual", channel=channel) as tx, \
          can.Bus(interface="virtual", channel=channel,
                  can_filters=codec.can_filters(["PLANT_Speeds"])) as rx:
         tx.send(codec.encoder("PLANT_Diag").encode(SAMPLES["PLANT_Diag"]))
-        msg, already_filtered = rx._recv_internal(timeout=0.2)
-        assert msg.arbitration_id == 0x300 and already_filtered is False   # reached the process
-        assert rx._matches_filters(msg) is False                           # dropped by recv()
+        tx.send(codec.encoder("PLANT_Speeds").encode(SAMPLES["PLANT_Speeds"]))
+        first = rx.recv(2.0)
+        assert first is not None and first.arbitration_id == 0x100
+        assert rx.recv(0.1) is None
 
 
 def test_empty_filter_list_is_refused(codec):

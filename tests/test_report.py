@@ -9,7 +9,7 @@ import pytest
 from abs_hil.cli import main
 from abs_hil.figures import (FIGURES, PIXELS, Run, _colors, _labels, downsample_indices, draw_all, load_run,
                              path_thin_indices)
-from abs_hil.report import PAPER, build_report
+from abs_hil.report import build_report
 from abs_hil.scenario import load_scenario
 from abs_hil.summary import summarize
 
@@ -104,7 +104,12 @@ def test_report_numbers_equal_the_summaries(compared, capsys):
     dev = rep["ablf_deviation_pct"]
     assert dev["stop_time_s"] == pytest.approx(100 * (sa["stop_time_s"] - 17) / 17)
     assert dev["stop_distance_m"] == pytest.approx(100 * (sa["stop_distance_m"] - 625) / 625)
-    assert rep["paper"] == json.loads(json.dumps(PAPER))
+    # Table 3 of the paper, typed in here from the paper, not from the module under test
+    assert rep["paper"] == {
+        "ablf": {"tracks_slip": True, "tracks_mu": True, "stop_time_s": 17.0, "stop_distance_m": 625.0,
+                 "only_healthy_light": True},
+        "pbm": {"tracks_slip": False, "tracks_mu": False, "stop_time_s": 24.4, "stop_distance_m": 885.0,
+                "only_healthy_light": False}}
     assert rep["scenario"] == "paper" and rep["commit"]
     # 20 m/s is not the paper's landing, and the report says so.
     assert not rep["acceptance"]["paper_scenario"]

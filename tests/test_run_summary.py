@@ -52,3 +52,18 @@ def test_receive_errors_in_a_node_make_the_run_incomplete(tmp_path):
     s = _run(tmp_path, {"frames_sent": {"PLANT_Speeds": 50, "PLANT_SimTime": 6, "PLANT_Diag": 1},
                         "receive_errors": 4, "bus_error": "ValueError('decoder bug')"})
     assert s["incomplete"] and "receive errors in the nodes (plant 4" in s["reason"] and "decoder bug" in s["reason"]
+
+
+def test_shutdown_waits_for_a_recorder_that_is_behind(monkeypatch):
+    """The recorder may still be taking frames off its socket when the nodes have stopped (a
+    tracer or a busy host slows it): `drain` returns only once it has gone quiet."""
+    from abs_hil import orchestrator
+    seen, backlog = orchestrator.FrameCount(), 40
+
+    def recorder_takes_a_few(_seconds):      # while drain waits, the recorder takes 3 more frames
+        for _ in range(3):
+            if seen.n < backlog:
+                seen.on_message_received(None)
+    monkeypatch.setattr(orchestrator.time, "sleep", recorder_takes_a_few)
+    orchestrator.drain(seen)
+    assert seen.n == backlog          # before: a fixed 50 ms sleep stopped it 3 frames in
