@@ -34,7 +34,12 @@ def make_plant(scn: Scenario) -> Plant:
     return Plant(scn.aircraft, scn.aero, scn.wheel, scn.tire, scn.plant, scn.initial)
 
 
-def run_landing(scn: Scenario) -> Landing:
+def run_landing(scn: Scenario, codec=None) -> Landing:
+    """The landing in one process. With `codec` (abs_hil.codec.Codec), every value that crosses the
+    bus on the rig goes through its DBC encoding and back (speeds, torque reference, measured
+    torque): the rig's one difference from the exact in-process landing, so that lock-step over a
+    bus must then equal this landing exactly (tests/test_nodes_virtual.py)."""
+    wire = _Wire(codec) if codec is not None else None
     plant = make_plant(scn)
     cycle_s = scn.plant.frame_period_s
     controller = make_controller(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s)
@@ -58,16 +63,41 @@ def run_landing(scn: Scenario) -> Landing:
                          int(command.mode) if command else 0))
             break
         if k % control_every == 0:
-            command = controller.step(out.aircraft_speed_mps, out.wheel_speed_radps)
-        fb = actuator.step(command.torque_ref_nm)
+            v, w = (out.aircraft_speed_mps, out.wheel_speed_radps) if wire is None else wire.speeds(out)
+            command = controller.step(v, w)
+        fb = actuator.step(command.torque_ref_nm if wire is None else wire.torque_ref(command))
         rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                      command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, out.distance_m,
                      int(command.mode)))
-        plant.advance(fb.torque_nm, steps)
+        plant.advance(fb.torque_nm if wire is None else wire.torque_meas(fb), steps)
         k += 1
     data = np.array(rows, dtype=float)
     trace = {name: data[:, i] for i, name in enumerate(TRACE_COLUMNS)}
     return Landing(trace, out.stopped, reason)
+
+
+class _Wire:
+    """Values as a receiver decodes them from their frames (DBC scaling and ranges)."""
+
+    def __init__(self, codec) -> None:
+        self.codec = codec
+
+    def _through(self, message: str, signals: dict) -> dict:
+        return self.codec.decode(self.codec.encoder(message).encode(signals)).signals
+
+    def speeds(self, out) -> tuple[float, float]:
+        s = self._through("PLANT_Speeds", {"AIRCRAFT_SPEED": out.aircraft_speed_mps,
+                                           "WHEEL_SPEED": out.wheel_speed_radps})
+        return s["AIRCRAFT_SPEED"], s["WHEEL_SPEED"]
+
+    def torque_ref(self, command) -> float:
+        return self._through("CONTROLLER_TorqueRef", {"TORQUE_REF": command.torque_ref_nm, "MODE": int(command.mode),
+                                                      "STATUS": int(command.status)})["TORQUE_REF"]
+
+    def torque_meas(self, fb) -> float:
+        return self._through("ACTUATOR_Feedback", {"PRESSURE": fb.pressure_pa, "TORQUE_MEAS": fb.torque_nm,
+                                                   "MOTOR_CURRENT": fb.motor_current_a,
+                                                   "STATUS": int(fb.status)})["TORQUE_MEAS"]
 
 
 def write_trace_csv(path, trace: dict) -> None:

@@ -50,13 +50,14 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     assert results["plant"]["exit_reason"] == "stopped"
     assert results["controller"]["exit_reason"] == "landing ended"
     assert results["actuator"]["exit_reason"] == "landing ended"
-    landing = run_landing(scn)
+    landing = run_landing(scn, codec=codec)     # sim with the bus's DBC encoding
     sim = summarize(landing.trace, scn, stopped=True, source="sim")
     log = read_log(log_path, codec, scn)
     bus = summarize(log.trace, scn, stopped=log.stopped, source="bus")
     assert log.stopped
-    assert bus["stop_time_s"] == pytest.approx(sim["stop_time_s"], rel=0.005)
-    assert bus["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], rel=0.005)
+    # Equal to the DBC's resolution of the figures the log carries (SIM_TIME 1 us, DISTANCE 0.02 m).
+    assert bus["stop_time_s"] == pytest.approx(sim["stop_time_s"], abs=1e-6)
+    assert bus["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], abs=0.01)
     assert sum(log.crc_errors.values()) == 0 and sum(log.counter_errors.values()) == 0
     for name in ("plant", "controller", "actuator"):
         assert results[name]["crc_errors"] == 0 and results[name]["frames_lost"] == 0
@@ -64,6 +65,19 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     cycles = log.frames["PLANT_Speeds"]
     assert cycles == pytest.approx(sim["stop_time_s"] / scn.plant.frame_period_s, abs=2)
     assert log.frames["CONTROLLER_TorqueRef"] == cycles == log.frames["ACTUATOR_Feedback"]
+
+
+def test_lockstep_equals_sim_with_the_dbc_encoding_exactly(tmp_path):
+    """Lock-step is deterministic: its one difference from `sim` is that every value crossing the
+    bus is DBC-encoded (1e-4 m/s, 1e-3 rad/s, 0.5 N*m). With that encoding, `sim` lands the same
+    landing to the last bit: the plant node's own stop time and distance equal it exactly."""
+    scn, codec, results = land_on_virtual_bus(tmp_path / "bus.log", "abs-hil-exact")
+    landing = run_landing(scn, codec=codec)
+    assert results["plant"]["exit_reason"] == "stopped" and landing.stopped
+    assert results["plant"]["sim_time_s"] == landing.trace["time_s"][-1]
+    assert results["plant"]["stop_distance_m"] == landing.trace["distance_m"][-1]
+    exact = run_landing(scn)           # and the encoding moves the exact landing this little
+    assert landing.trace["distance_m"][-1] == pytest.approx(exact.trace["distance_m"][-1], rel=1e-3)
 
 
 def test_a_rejected_input_frame_is_annunciated_as_e2e_error(tmp_path):

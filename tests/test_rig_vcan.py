@@ -79,12 +79,13 @@ def test_vcan0_is_a_real_socketcan_link():
 def test_lockstep_over_the_bus_equals_sim(lockstep_run):
     run_dir, bus = lockstep_run
     scn = load_scenario(None)
-    landing = run_landing(scn)
+    landing = run_landing(scn, codec=Codec.load())     # sim with the bus's DBC encoding
     sim = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
     assert bus["stopped"] and bus["source"] == "bus" and bus["clock"] == "lockstep"
     assert bus["realtime_held"] is None and bus["time_scale"] is None     # not paced on a clock
-    assert bus["stop_time_s"] == pytest.approx(sim["stop_time_s"], rel=0.005)
-    assert bus["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], rel=0.005)
+    # Equal to the DBC's resolution of the figures the log carries (SIM_TIME 1 us, DISTANCE 0.02 m).
+    assert bus["stop_time_s"] == pytest.approx(sim["stop_time_s"], abs=1e-6)
+    assert bus["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], abs=0.01)
     assert bus["max_slip_after_1s"] < bus["k_c"]
     assert bus["time_in_region_s"]["deep"] == 0.0
 
