@@ -21,9 +21,10 @@ $(STAMP): pyproject.toml
 ## test: lint, unit tests, then the integration tests on a real vcan0 (native, or inside a UML guest)
 test: lint unit integration
 
-## lint: ruff (pycodestyle + pyflakes; config in pyproject.toml)
+## lint: ruff (pycodestyle + pyflakes) and mypy over the packages; config in pyproject.toml
 lint: $(STAMP)
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 
 unit: $(STAMP)
 	$(PY) -m pytest -m "not vcan" $(PYTEST_ARGS)

@@ -35,7 +35,7 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -77,7 +77,8 @@ class BenchConfig:
     @classmethod
     def quick(cls, **kw) -> "BenchConfig":
         """A smoke run (seconds): every section, tiny counts, one repeat, short landings."""
-        base = dict(micro_repeats=2, landing_repeats=1, bus_repeats=1, plant_steps=2_000, step_calls=200,
+        base: dict[str, Any] = dict(micro_repeats=2, landing_repeats=1, bus_repeats=1, plant_steps=2_000,
+                                    step_calls=200,
                     codec_calls=200, platform_calls=100, bus_speed_mps=5.0, virtual_sim_s=0.5,
                     landing_sets=("initial.aircraft_speed_mps=10", "initial.wheel_ground_speed_mps=10"))
         base.update(kw)
@@ -93,9 +94,10 @@ class BenchConfig:
 
 # -- statistics ----------------------------------------------------------------------------------
 
-def spread(values: Iterable[float], unit: str = "", **extra) -> dict:
+def spread(values: Iterable[float | None], unit: str = "", **extra) -> dict:
     """A figure over repeated runs: median, min, max and the repeat count n (None when empty)."""
     a = np.asarray([v for v in values if v is not None], dtype=float)
+    out: dict[str, Any]
     if a.size == 0:
         out = {"median": None, "min": None, "max": None, "n": 0}
     else:
@@ -224,7 +226,10 @@ def bench_landing(cfg: BenchConfig) -> tuple[dict, dict]:
     """The in-process paper landing; returns (figures, the last landing's trace for the models)."""
     from .sim import run_landing
     scn = _load(cfg.landing_sets)
-    walls, sims, trace, stop = [], [], None, None
+    walls: list[float] = []
+    sims: list[float] = []
+    trace: dict = {}
+    stop: dict[str, Any] = {}
     for _ in range(cfg.landing_repeats):
         t0 = time.perf_counter()
         landing = run_landing(scn)
@@ -320,11 +325,13 @@ def bench_codec(cfg: BenchConfig) -> dict:
     fast, ref = Codec.load(), Codec.load()
     ref._use_layouts(False)
     per_msg: dict[str, dict] = {}
-    hot = {"encode_layout": [], "encode_cantools": [], "decode_layout": [], "decode_cantools": []}
+    hot: dict[str, list[float]] = {"encode_layout": [], "encode_cantools": [], "decode_layout": [],
+                                   "decode_cantools": []}
     samples = {}
     for m in ref.db.messages:
         raw = bytes(rng.randrange(256) for _ in range(m.length))
         f = ref.decode(can.Message(arbitration_id=m.frame_id, data=raw, is_extended_id=False))
+        assert f is not None          # every DBC message decodes
         samples[m.name] = f.signals
     runs: dict[tuple[str, str], list] = {}
     for _ in range(cfg.micro_repeats):
@@ -364,7 +371,8 @@ def bench_platform(cfg: BenchConfig, vcan: bool) -> dict:
 
     def handoff() -> float:
         n = max(20, cfg.platform_calls // 10)
-        a, b = queue.Queue(), queue.Queue()
+        a: queue.Queue[float] = queue.Queue()
+        b: queue.Queue[float] = queue.Queue()
 
         def echo():
             for _ in range(n):
@@ -414,7 +422,8 @@ def bench_platform(cfg: BenchConfig, vcan: bool) -> dict:
             return (time.perf_counter() - t0) / m * 1e6
         out["bus_send_us"] = spread([sends(lambda: tx.send(msg, timeout=0.05)) for _ in range(cfg.micro_repeats)],
                                     "us", what="python-can bus.send(msg, timeout=0.05), as NodeLink sends")
-        out["socket_send_us"] = spread([sends(lambda: tx.socket.send(raw)) for _ in range(cfg.micro_repeats)],
+        sock = getattr(tx, "socket")     # SocketcanBus's raw socket
+        out["socket_send_us"] = spread([sends(lambda: sock.send(raw)) for _ in range(cfg.micro_repeats)],
                                        "us", what="the same frame through socket.send (one system call)")
         out["send_recv_us"] = spread([round_trip() for _ in range(cfg.micro_repeats)], "us",
                                      what="bus.send on one socket, bus.recv on another, per frame")
@@ -459,7 +468,7 @@ def _ring_us(processes: int, n: int, repeats: int) -> list[float]:
                                  stdout=subprocess.PIPE, text=True) for i in range(processes - 1)]
     out: list[float] = []
     try:
-        if any(c.stdout.readline().strip() != "ready" for c in children):
+        if any(c.stdout is None or c.stdout.readline().strip() != "ready" for c in children):
             return out
         msg = can.Message(arbitration_id=ids[0], data=bytes(8), is_extended_id=False)
         bus.send(msg, timeout=0.05)          # warm-up
@@ -495,7 +504,7 @@ def _run_rig(sets: Sequence[str], out_dir: Path, timeout_s: float) -> dict:
         rc, err = proc.returncode, proc.stderr
     except subprocess.TimeoutExpired:
         rc, err = None, f"timed out after {timeout_s:.0f} s"
-    run = {"dir": str(out_dir), "sets": list(sets), "rc": rc, "elapsed_s": time.monotonic() - t0}
+    run: dict[str, Any] = {"dir": str(out_dir), "sets": list(sets), "rc": rc, "elapsed_s": time.monotonic() - t0}
     try:
         run["summary"] = json.loads((out_dir / "summary.json").read_text())
         run["stats"] = json.loads((out_dir / "stats.json").read_text())
@@ -559,7 +568,7 @@ def _lean(run: dict) -> dict:
 
 def bench_lockstep(cfg: BenchConfig, vcan: bool) -> dict:
     sets = ["clock.mode=lockstep", *cfg.bus_sets()]
-    out = {"scenario": cfg.bus_label()}
+    out: dict[str, Any] = {"scenario": cfg.bus_label()}
     # in-process: the model cost alone
     from .sim import run_landing
     scn = _load(cfg.bus_sets())
@@ -629,7 +638,7 @@ def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
     recorder.shutdown()
     reason = str(results["plant"].get("exit_reason"))
     done = reason == "stopped" or reason.startswith("not stopped after plant.max_time_s")   # the planned end
-    run = {"dir": str(out_dir), "sets": sets, "rc": 0 if done else 1}
+    run: dict[str, Any] = {"dir": str(out_dir), "sets": sets, "rc": 0 if done else 1}
     if done:
         run["sim_s"], run["wall_s"] = results["plant"].get("sim_time_s"), wall
     else:
@@ -657,7 +666,7 @@ def bench_realtime(cfg: BenchConfig, vcan: bool) -> dict:
         for p in cfg.periods_s:
             sets = [*cfg.bus_sets(), *_realtime_sets(p)]
             runs[p].append(_run_rig(sets, cfg.out_dir / "raw" / f"realtime-{p * 1e3:g}ms-{i}", cfg.run_timeout_s))
-    out = {"scenario": cfg.bus_label(), "periods": []}
+    out: dict[str, Any] = {"scenario": cfg.bus_label(), "periods": []}
     for p, rs in runs.items():
         ok = [r for r in rs if "stats" in r]
         nodes = {}
@@ -703,9 +712,12 @@ def model_cost_per_cycle_us(res: dict) -> float | None:
     three encodes and four decodes (each node one, plus the plant's feedback)."""
     try:
         m, c = res["models"], res["codec"]
-        return (_med(m["plant"]["us_per_step"]) * 50 + _med(m["controller_ablf"]["us_per_step"])
-                + _med(m["actuator_bldc"]["us_per_step"]) + 3 * _med(c["hot_encode_layout"])
-                + 4 * _med(c["hot_decode_layout"]))
+        parts = (_med(m["plant"]["us_per_step"]), _med(m["controller_ablf"]["us_per_step"]),
+                 _med(m["actuator_bldc"]["us_per_step"]), _med(c["hot_encode_layout"]), _med(c["hot_decode_layout"]))
+        if any(x is None for x in parts):
+            return None
+        plant, ablf, bldc, enc, dec = (float(x) for x in parts if x is not None)
+        return plant * 50 + ablf + bldc + 3 * enc + 4 * dec
     except (KeyError, TypeError):
         return None
 
@@ -1020,7 +1032,7 @@ def run_bench(cfg: BenchConfig, stream=None, profile: bool = False) -> dict:
     if profile:
         say("profile")
         res["profile"] = profile_landing(cfg)
-    results = {
+    results: dict[str, Any] = {
         "schema": SCHEMA,
         "created": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
         "machine": machine_info(),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import errno
+from typing import Any
 
 import can
 
@@ -20,7 +21,7 @@ HOW_TO = ("run scripts/up_vcan.sh (where the kernel lacks CAN, run the rig throu
 def open_bus(params: CanParams, can_filters: list[dict] | None = None, **kwargs) -> can.BusABC:
     """A `can.Bus` from the scenario's `can:` section; python-can's config and CAN_* variables
     fill in whatever the section leaves empty."""
-    config = {}
+    config: dict[str, Any] = {}
     if params.interface:
         config["interface"] = params.interface
     if params.channel:

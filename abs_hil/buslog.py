@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Mapping
 
 import can
 import numpy as np
@@ -52,8 +53,8 @@ def annunciations(codec: Codec) -> dict[tuple[str, str], dict[int, str]]:
     """(message, signal) -> {raw value: "node NAME"}, the values from the DBC's value tables."""
     out = {}
     for (message, signal), names in ANNUNCIATED.items():
-        choices = {str(v): int(k) for k, v in codec.db.get_message_by_name(message)
-                   .get_signal_by_name(signal).choices.items()}
+        table: Mapping = codec.db.get_message_by_name(message).get_signal_by_name(signal).choices or {}
+        choices = {str(v): int(k) for k, v in table.items()}
         node = message.split("_")[0].lower()
         out[(message, signal)] = {choices[n]: f"{node} {n}" for n in names}
     return out
@@ -72,7 +73,7 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
     end_state = "WAITING"
     log = DecodedLog({}, False, end_state)
     last_counter: dict[str, int] = {}
-    last_status: dict[str, dict] = {}
+    last_status: dict[str, Mapping[str, float]] = {}
     active: set = set()
     announced = annunciations(codec)
     first = True
@@ -107,10 +108,10 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                     if what:
                         active.add(what)
             if name.endswith("_Status"):
-                prev = last_status.get(name)
-                if prev is not None:
+                before = last_status.get(name)
+                if before is not None:
                     for sig in _STATUS_COUNTS:
-                        if s[sig] != prev[sig]:
+                        if s[sig] != before[sig]:
                             log.events.append((now_t, f"{name.split('_')[0].lower()} {sig}"))
                 last_status[name] = s
             if name == "PLANT_Speeds":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 from pathlib import Path
 
 from .bus import BusError
@@ -140,7 +141,7 @@ def cmd_faults(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from .bench import BenchConfig, run_bench
 
-    overrides = {"out_dir": Path(args.out), "bus": not args.no_bus}
+    overrides: dict[str, Any] = {"out_dir": Path(args.out), "bus": not args.no_bus}
     cfg = BenchConfig.quick(**overrides) if args.quick else BenchConfig(**overrides)
     if args.repeat:
         cfg.micro_repeats = cfg.landing_repeats = cfg.bus_repeats = args.repeat

@@ -21,9 +21,10 @@ and payload bytes 1..DLC-1 and stores it in the CRC byte (byte 0, the ``CHECKSUM
 
 from __future__ import annotations
 
+import math
 import pathlib
 from dataclasses import dataclass
-from typing import Iterable, Mapping
+from typing import Callable, Iterable, Mapping
 
 import can
 import cantools
@@ -106,6 +107,9 @@ class _Layout:
     """
 
     __slots__ = ("decode", "encode", "source")
+    decode: Callable[[bytes], tuple[int, dict[str, float | int]]]
+    encode: Callable[[Mapping[str, float | int]], bytes | None]
+    source: str
 
     @classmethod
     def build(cls, message: cantools.database.can.Message) -> "_Layout | None":
@@ -180,8 +184,9 @@ class _Limit:
 
     def __init__(self, signal: cantools.database.can.Signal) -> None:
         self.name = signal.name
-        self.low = signal.minimum
-        self.high = signal.maximum
+        # No range in the DBC: nothing to clip to.
+        self.low: float = signal.minimum if signal.minimum is not None else -math.inf
+        self.high: float = signal.maximum if signal.maximum is not None else math.inf
         self.scale = signal.conversion.scale
         self.offset = signal.conversion.offset
         self.modulo = 2 ** signal.length if signal.name in WRAPPING_SIGNALS else None
@@ -320,6 +325,8 @@ class Codec:
             db = cantools.database.load_file(str(path), database_format="dbc", strict=True)
         except Exception as exc:  # OSError, ParseError, cantools' strict-mode errors, ...
             raise DbcError(f"{shown}: cannot load: {_one_line(exc)}") from exc
+        if not isinstance(db, cantools.database.can.Database):
+            raise DbcError(f"{shown}: not a CAN database")
         for name, signal_names in REQUIRED.items():
             try:
                 message = db.get_message_by_name(name)
@@ -356,7 +363,10 @@ class Codec:
 
     def cycle_time_s(self, name: str) -> float:
         """The message's GenMsgCycleTime in seconds."""
-        return self._message(name).cycle_time / 1000.0
+        cycle_ms = self._message(name).cycle_time
+        if cycle_ms is None:        # Codec.load refuses such a DBC
+            raise DbcError(f"{name} has no GenMsgCycleTime")
+        return cycle_ms / 1000.0
 
     def can_filters(self, names: Iterable[str]) -> list[dict]:
         """python-can ``can_filters`` receiving exactly these standard-id messages. On socketcan
@@ -397,10 +407,12 @@ class Codec:
             counter, signals = info.layout.decode(data)
             return Frame(info.name, info.frame_id, signals, counter, crc_ok, True, msg.timestamp)
         try:
-            signals = info.message.decode_simple(data, decode_choices=False, scaling=True,
+            decoded = info.message.decode_simple(data, decode_choices=False, scaling=True,
                                                  allow_truncated=False, allow_excess=False)
         except (cantools.database.DecodeError, ValueError):   # not expected with the right length
             return Frame(info.name, info.frame_id, {}, -1, False, True, msg.timestamp)
-        del signals[CRC_SIGNAL]
-        counter = signals.pop(COUNTER_SIGNAL)
-        return Frame(info.name, info.frame_id, signals, counter, crc_ok, True, msg.timestamp)
+        # decode_choices=False: every value is a number
+        values: dict[str, float | int] = {k: v for k, v in decoded.items() if isinstance(v, (int, float))}
+        del values[CRC_SIGNAL]
+        counter = int(values.pop(COUNTER_SIGNAL))
+        return Frame(info.name, info.frame_id, values, counter, crc_ok, True, msg.timestamp)

@@ -50,7 +50,7 @@ def _data_id_state(frame_id: int) -> int:
     return Crc8SaeJ1850().process((frame_id & 0xFF, (frame_id >> 8) & 0xFF)).value()
 
 
-def _crc_of_crccheck(frame_id: int, payload_without_crc: bytes) -> int:
+def _crc_of_crccheck(frame_id: int, payload_without_crc: bytes | bytearray) -> int:
     """:func:`crc_of` through crccheck's bit loop (8 shifts per byte): the reference the table
     below is built from and tested against (``abs-hil bench`` times both)."""
     return Crc8SaeJ1850(_data_id_state(frame_id)).process(payload_without_crc).final()
@@ -67,7 +67,7 @@ _XOR_OUT = Crc8SaeJ1850(0).final()
 _ID_STATE: dict[int, int] = {}
 
 
-def crc_of(frame_id: int, payload_without_crc: bytes) -> int:
+def crc_of(frame_id: int, payload_without_crc: bytes | bytearray) -> int:
     """E2E Profile 1 CRC (data ID mode BOTH, data ID = ``frame_id``) over ``payload_without_crc``.
 
     ``payload_without_crc`` is the frame's data with the CRC byte (byte 0) left out, i.e.

@@ -351,9 +351,11 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
         return 2
     except NodeFailure as exc:
         print(f"{node}_node: error: {exc}", file=sys.stderr)
-        stats, code = exc.stats, exc.exit_code
-        if stats is not None:
-            stats["scheduling"] = getattr(args, "priority", "off")
+        failed, code = exc.stats, exc.exit_code
+        if failed is None:
+            return code
+        stats = failed
+        stats["scheduling"] = getattr(args, "priority", "off")
     if args.stats and stats is not None:
         Path(args.stats).write_text(json.dumps(stats, indent=2) + "\n")
     timing = getattr(args, "timing", None)
@@ -429,6 +431,7 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
                 raise NodeFailure(f"lock-step: no {input_name} frame within {scn.clock.frame_timeout_s} s",
                                   link.stats(exit_reason="peer lost"))
         else:
+            assert clock is not None
             clock.wait()
             link.pump()       # what came in since the last cycle; E2E ages from kernel timestamps
             link.now_s, link.resumed_s = clock.sim_time_s(), clock.resumed_s

@@ -17,7 +17,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 import can
 import numpy as np
@@ -192,7 +192,7 @@ def stop_signals() -> Iterator[list[str]]:
     def on_signal(signum, _frame):
         caught.append(signal.Signals(signum).name)
 
-    on_signal.caught = caught
+    setattr(on_signal, "caught", caught)    # how a nested run finds the outer list
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield caught
@@ -257,7 +257,7 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
     _enlarge_receive_buffer(bus)
     log_path = run_dir / "bus.log"
     writers = [can.Logger(str(run_dir / f"bus.{fmt}")) for fmt in scn.can.log_formats]
-    listeners = list(writers)
+    listeners: list[can.Listener] = list(writers)
     prog = Progress(codec, scn) if progress else None
     if prog:
         listeners.append(prog)
@@ -400,7 +400,7 @@ def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reas
                   f"({', '.join(f'{k} {v}' for k, v in sorted(lost.items()))}); the log is incomplete")
     summary = summarize(log.trace, scn, stopped=log.stopped and reason == "stopped", source="bus", reason=reason)
     duration = log.last_timestamp - log.first_timestamp
-    stats = {"nodes": {}, "bus": measured_load(log.dlcs, duration, scn.can.bitrate_bps)}
+    stats: dict[str, Any] = {"nodes": {}, "bus": measured_load(log.dlcs, duration, scn.can.bitrate_bps)}
     stats["bus"].update({"frames_by_message": dict(log.frames), "crc_errors": dict(log.crc_errors),
                          "counter_errors": dict(log.counter_errors), "unknown_frames": log.unknown_frames,
                          "duration_s": duration})

@@ -44,7 +44,7 @@ def _check_range(value: Any, meta: Mapping[str, Any], key: str) -> None:
 
 def _coerce(value: Any, hint: Any, key: str) -> Any:
     origin = typing.get_origin(hint)
-    if dataclasses.is_dataclass(hint):
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         if isinstance(value, hint):
             return value
         if not isinstance(value, Mapping):
@@ -146,7 +146,7 @@ def describe(cls: type, path: str = "") -> list[tuple[str, Any, str]]:
     for f in dataclasses.fields(cls):
         dotted = f"{path}.{f.name}" if path else f.name
         hint = hints[f.name]
-        if dataclasses.is_dataclass(hint):
+        if isinstance(hint, type) and dataclasses.is_dataclass(hint):
             rows.extend(describe(hint, dotted))
             continue
         default = f.default if f.default is not dataclasses.MISSING else (

@@ -184,8 +184,8 @@ def resolve_path(scenario: str | Path | None) -> Path:
     return p
 
 
-def from_mapping(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Scenario:
-    data = copy.deepcopy(dict(data))
+def from_mapping(mapping: Mapping[str, Any], overrides: Iterable[str] = ()) -> Scenario:
+    data: dict[str, Any] = copy.deepcopy(dict(mapping))
     for text in overrides:
         apply_override(data, *parse_override(text))
     controller = data.get("controller")

@@ -65,6 +65,7 @@ def run_landing(scn: Scenario, codec=None) -> Landing:
         if k % control_every == 0:
             v, w = (out.aircraft_speed_mps, out.wheel_speed_radps) if wire is None else wire.speeds(out)
             command = controller.step(v, w)
+        assert command is not None       # cycle 0 is a control sample
         fb = actuator.step(command.torque_ref_nm if wire is None else wire.torque_ref(command))
         rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                      command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, out.distance_m,

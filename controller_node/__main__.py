@@ -22,7 +22,8 @@ def run(scn, codec, args) -> dict:
     law = make_controller(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s)
     every = round(scn.controller.period_s / scn.plant.frame_period_s)
     held = {"TORQUE_REF": 0.0, "MODE": Mode.OFF, "STATUS": 0}
-    modes, statuses = Counter(), Counter()     # control samples per mode and status, for the statistics
+    modes: Counter[str] = Counter()
+    statuses: Counter[str] = Counter()     # control samples per mode and status, for the statistics
     speed_timeout_cycles = scn.controller.failsafe.speed_timeout_cycles
 
     def on_cycle(frame, k: int) -> None:

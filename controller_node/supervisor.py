@@ -22,7 +22,7 @@ class Supervisor:
         self.law, self.p, self.radius_m, self.law_mode = law, params, radius_m, law_mode
         self.failsafe = False
         self.good = 0
-        self.last_speed = None
+        self.last_speed: float | None = None
 
     def implausible(self, speed_mps: float, wheel_radps: float) -> bool:
         p = self.p

@@ -90,7 +90,7 @@ class Plant:
         r, inv_i, b_drag = wh.radius_m, 1.0 / wh.inertia_kgm2, wh.viscous_drag_nms_per_rad
         fr = self.friction
         paper = isinstance(fr, PaperFriction)
-        two_mu_ls, ls2 = (fr._two_mu_ls, fr._ls2) if paper else (0.0, 0.0)
+        two_mu_ls, ls2 = (fr._two_mu_ls, fr._ls2) if isinstance(fr, PaperFriction) else (0.0, 0.0)
         mu_of = fr.mu
         tb = torque_nm
         v, w, x, t = s.aircraft_speed_mps, s.wheel_speed_radps, s.distance_m, s.time_s
