@@ -21,6 +21,7 @@ and payload bytes 1..DLC-1 and stores it in the CRC byte (byte 0, the ``CHECKSUM
 
 from __future__ import annotations
 
+import importlib.resources
 import math
 import pathlib
 from dataclasses import dataclass
@@ -37,7 +38,8 @@ __all__ = ["DEFAULT_DBC_PATH", "REQUIRED", "E2E_SIGNALS", "WRAPPING_SIGNALS", "D
            "Encoder", "Codec", "crc_of", "apply_crc"]
 
 _REPO_ROOT = pathlib.Path(__file__).resolve().parent.parent
-DEFAULT_DBC_PATH: pathlib.Path = _REPO_ROOT / "dbc" / "abs_hil.dbc"
+# Shipped in the package (installed or not); the checkout's dbc/abs_hil.dbc is a link to this one file.
+DEFAULT_DBC_PATH: pathlib.Path = pathlib.Path(str(importlib.resources.files("abs_hil") / "data" / "abs_hil.dbc"))
 
 CRC_SIGNAL = "CHECKSUM"
 COUNTER_SIGNAL = "COUNTER"
@@ -317,8 +319,10 @@ class Codec:
     def load(cls, path: str | pathlib.Path | None = None) -> "Codec":
         """Load the DBC strictly and check it holds :data:`REQUIRED`; raises :class:`DbcError`."""
         path = pathlib.Path(path) if path is not None else DEFAULT_DBC_PATH
+        top = _REPO_ROOT / "dbc" / path.name        # in a checkout: the link the user sees
         try:
-            shown = str(path.resolve().relative_to(_REPO_ROOT))
+            shown = (f"dbc/{path.name}" if top.is_file() and top.resolve() == path.resolve()
+                     else str(path.resolve().relative_to(_REPO_ROOT)))
         except ValueError:
             shown = str(path)
         try:

@@ -9,6 +9,7 @@ takes any overrides on top, to study model mismatch.
 from __future__ import annotations
 
 import copy
+import importlib.resources
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -23,7 +24,8 @@ from .faults import FaultParams
 from .params import ScenarioError, build, param, to_dict
 
 MODEL_SECTIONS = ("aircraft", "aero", "wheel", "tire")
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+# Shipped in the package; the checkout's scenarios/ is a link to this folder.
+SCENARIO_DIR = Path(str(importlib.resources.files("abs_hil") / "data" / "scenarios"))
 
 
 @dataclass(frozen=True)

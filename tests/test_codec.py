@@ -71,8 +71,10 @@ def test_dbc_loads_strictly_with_cantools():
 
 
 def test_default_path_is_repo_dbc():
-    assert DEFAULT_DBC_PATH.parts[-2:] == ("dbc", "abs_hil.dbc")
-    assert DEFAULT_DBC_PATH.is_file()
+    assert DEFAULT_DBC_PATH.parts[-3:] == ("abs_hil", "data", "abs_hil.dbc")     # package data
+    assert DEFAULT_DBC_PATH.is_file() and not DEFAULT_DBC_PATH.is_symlink()
+    top = DEFAULT_DBC_PATH.parents[2] / "dbc" / "abs_hil.dbc"     # what the user sees: the same file
+    assert top.resolve() == DEFAULT_DBC_PATH.resolve()
 
 
 def test_every_required_message_and_signal_exists(codec):
