@@ -40,7 +40,7 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 
 from .stamp import commit, in_uml, machine_info
-from .busload import frame_bits_worst_case
+from .busload import frame_bits_worst_case, measured_load
 
 SCHEMA = "abs-hil-bench/1"
 BITRATES_BPS = (500_000, 1_000_000)
@@ -177,12 +177,10 @@ def measured_bus_load(frames: Sequence[tuple], window_id: int | None = None,
         if len(times) >= 2:
             lo, hi = times[0], times[-1]
             frames = [f for f in frames if lo <= f[0] <= hi]
-    count = len(frames)
-    duration = frames[-1][0] - frames[0][0] if count >= 2 else 0.0
-    bits = sum(frame_bits_worst_case(f[2]) for f in frames)
-    out = {"frames": count, "duration_s": duration,
-           "frames_per_s": count / duration if duration > 0 else 0.0,
-           "bits_per_s": bits / duration if duration > 0 else 0.0}
+    duration = frames[-1][0] - frames[0][0] if len(frames) >= 2 else 0.0
+    load = measured_load((f[2] for f in frames), duration, bitrates[0])
+    out = {"frames": load["frames"], "duration_s": duration, "frames_per_s": load["frames_per_s"],
+           "bits_per_s": load["bits_per_s"]}
     for rate in bitrates:
         out[f"share_{rate}"] = out["bits_per_s"] / rate
     return out
@@ -591,16 +589,12 @@ def bench_lockstep(cfg: BenchConfig, vcan: bool) -> dict:
 
 
 def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
-    """The three node loops as threads on python-can's virtual bus, and a recorder (as
-    tests/test_nodes_virtual.py runs them)."""
-    import can
-
-    import actuator_node.__main__ as actuator_main
-    import controller_node.__main__ as controller_main
-    import plant_node.__main__ as plant_main
+    """The three node loops as threads on python-can's virtual bus, and a recorder
+    (abs_hil/virtual_rig.py, as tests/test_nodes_virtual.py runs them)."""
+    from .buslog import read_log
     from .codec import Codec
     from .summary import summarize
-    from .buslog import read_log
+    from .virtual_rig import land_on_virtual_bus
 
     channel = f"abs-hil-bench-{os.getpid()}-{i}"
     sets = ["clock.mode=lockstep", *cfg.bus_sets(), "can.interface=virtual", f"can.channel={channel}",
@@ -611,31 +605,7 @@ def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
     shutil.rmtree(out_dir, ignore_errors=True)
     out_dir.mkdir(parents=True)
     log_path = out_dir / "bus.log"
-    recorder = can.Bus(interface="virtual", channel=channel)
-    writer = can.Logger(str(log_path))
-    notifier = can.Notifier(recorder, [writer])
-    results: dict = {}
-    from .node import build_parser
-    args = build_parser("plant").parse_args([])
-
-    def node(name, module):
-        try:
-            results[name] = module.run(scn, codec, args)
-        except Exception as exc:    # reported, not raised: a bench reports what it measured
-            results[name] = {"exit_reason": f"{type(exc).__name__}: {exc}"}
-
-    t0 = time.perf_counter()
-    threads = [threading.Thread(target=node, args=(n, m), daemon=True)
-               for n, m in (("actuator", actuator_main), ("controller", controller_main))]
-    for t in threads:
-        t.start()
-    node("plant", plant_main)
-    wall = time.perf_counter() - t0
-    for t in threads:
-        t.join(10)
-    notifier.stop()
-    writer.stop()
-    recorder.shutdown()
+    results, wall = land_on_virtual_bus(scn, codec, log_path)
     reason = str(results["plant"].get("exit_reason"))
     done = reason == "stopped" or reason.startswith("not stopped after plant.max_time_s")   # the planned end
     run: dict[str, Any] = {"dir": str(out_dir), "sets": sets, "rc": 0 if done else 1}

@@ -26,6 +26,8 @@ def open_bus(params: CanParams, can_filters: list[dict] | None = None, **kwargs)
         config["interface"] = params.interface
     if params.channel:
         config["channel"] = params.channel
+    if params.interface not in ("", "socketcan", "virtual"):
+        config["bitrate"] = params.bitrate_bps      # an adapter sets its own; for SocketCAN, `ip link` does
     try:
         return can.Bus(can_filters=can_filters, **config, **kwargs)
     except OSError as exc:

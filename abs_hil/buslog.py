@@ -15,9 +15,10 @@ from typing import Mapping
 
 import can
 import numpy as np
+from plant_node.dynamics import slip_ratio
 
 from .codec import Codec
-from .e2e import COUNTER_MODULO
+from .e2e import counter_step
 from .landing import LandingState
 from .scenario import Scenario
 from .sim import TRACE_COLUMNS
@@ -94,7 +95,7 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                 log.crc_errors[name] += 1
                 continue
             prev = last_counter.get(name)
-            if prev is not None and (frame.counter - prev) % COUNTER_MODULO != 1:
+            if prev is not None and counter_step(prev, frame.counter) != 1:
                 log.counter_errors[name] += 1
             last_counter[name] = frame.counter
             s = frame.signals
@@ -119,7 +120,7 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                     continue
                 v, w = s["AIRCRAFT_SPEED"], s["WHEEL_SPEED"]
                 ground = radius * w
-                slip = 0.0 if v <= 0 else min(1.0, max(0.0, (v - ground) / v))
+                slip = slip_ratio(v, ground)
                 rows.append([anchor_t + since * period, v, ground, slip, diag["MU"], ref["TORQUE_REF"],
                              fb["TORQUE_MEAS"], fb["PRESSURE"], fb["MOTOR_CURRENT"], diag["DISTANCE"], ref["MODE"]])
                 since += 1

@@ -16,6 +16,7 @@ import numpy as np
 from .calibration import resolve_time_scale
 from .orchestrator import run_rig, stop_signals
 from .runfolder import write_json
+from .sim import read_trace_csv
 from .stamp import stamp, stamp_line
 from .scenario import Scenario, from_mapping
 
@@ -125,7 +126,7 @@ def judge(name: str, kind: str, faults: list[dict], run_dir: Path, summary: dict
                   n.get("feedback_hold_cycles", 0) or n.get("samples_by_status", {}).get("LOCKED_WHEEL_RELEASE", 0)
                   for n in nodes)
     annunciated = any(e["what"] in FAILSAFE_EVENTS for e in events)
-    trace = np.genfromtxt(run_dir / "trace.csv", delimiter=",", names=True)
+    trace = read_trace_csv(run_dir / "trace.csv")
     after = trace["time_s"] >= 1.0
     k_c = summary["k_c"]
     long_deep = [(a, b) for a, b in deep_episodes(trace["time_s"][after], trace["slip"][after], k_c)

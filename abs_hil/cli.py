@@ -47,14 +47,16 @@ def cmd_sim(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from .orchestrator import run_rig
+    from .orchestrator import NODES, check_only, run_rig
     from .runfolder import new_run_dir
     from .scenario import load_scenario
     from .summary import one_line
 
     scn = load_scenario(args.scenario, args.overrides)
+    only = tuple(n.strip() for n in args.only.split(",")) if args.only else NODES
+    check_only(scn, only)          # before a run folder exists
     run_dir = new_run_dir(scn.name, scn.controller.type, args.out)
-    summary, code = run_rig(scn, run_dir, progress=not args.quiet)
+    summary, code = run_rig(scn, run_dir, progress=not args.quiet, only=only)
     print(f"{one_line(summary)}  [{run_dir}]")
     if code:
         print(f"abs-hil: error: run incomplete: {summary['reason']}", file=sys.stderr)
@@ -160,6 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="land over the CAN bus: three node processes and a recorder")
     _scenario_args(p)
     p.add_argument("--quiet", action="store_true", help="no live progress line")
+    p.add_argument("--only", default=None, metavar="NODES",
+                   help="start only these nodes (e.g. plant,actuator) and wait for the others on the bus: "
+                        "a real ECU, or a node started by hand with --interface/--channel")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("plot", help="draw the paper's Figures 6-11 from run folders")
     p.add_argument("run_dirs", nargs="+", metavar="RUN_DIR", help="run folder with trace.csv and summary.json")

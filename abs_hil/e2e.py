@@ -101,6 +101,11 @@ class E2EState(enum.Enum):
 _ACCEPTED = frozenset((E2EState.INITIAL, E2EState.OK, E2EState.OK_SOME_LOST))
 
 
+def counter_step(previous: int, counter: int) -> int:
+    """How far the alive counter moved (0..14): 1 for the next frame, 0 for a repeat."""
+    return (counter - previous) % COUNTER_MODULO
+
+
 def accepted(state: E2EState) -> bool:
     """Whether a frame checked as ``state`` carries data that may be used."""
     return state in _ACCEPTED
@@ -148,7 +153,7 @@ class E2EReceiver:
             elif self._last_counter is None or self._in_timeout:
                 state = E2EState.INITIAL
             else:
-                delta = (counter - self._last_counter) % COUNTER_MODULO
+                delta = counter_step(self._last_counter, counter)
                 if delta == 1:
                     state = E2EState.OK
                 elif delta == 0:

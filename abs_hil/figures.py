@@ -19,6 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .sim import read_trace_csv
+
 FIG_SIZE_IN = (8.0, 4.5)
 DPI = 120
 PIXELS = (int(FIG_SIZE_IN[0] * DPI), int(FIG_SIZE_IN[1] * DPI))   # (960, 540)
@@ -38,16 +40,6 @@ class Run:
     @property
     def controller(self) -> str:
         return str(self.summary.get("controller", "?"))
-
-
-def read_trace_csv(path: Path) -> dict[str, np.ndarray]:
-    path = Path(path)
-    with path.open() as f:
-        header = f.readline().strip().split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if data.size == 0:
-        data = np.empty((0, len(header)))
-    return {name: data[:, i] for i, name in enumerate(header)}
 
 
 def run_label(summary: dict) -> str:

@@ -3,6 +3,8 @@ them (tests/test_enums.py holds every enum equal to its table)."""
 
 from enum import IntEnum
 
+import numpy as np
+
 
 class LandingState(IntEnum):
     WAITING = 0
@@ -26,6 +28,10 @@ class Region(IntEnum):
 
 
 def region_of(slip: float, lambda_star: float, k_c: float) -> Region:
-    if slip <= lambda_star:
-        return Region.HEALTHY
-    return Region.LIGHT if slip <= k_c else Region.DEEP
+    """Fig. 3's region of one slip value: healthy up to lambda*, light up to k_c, deep above."""
+    return Region(int(regions_of(np.asarray([slip]), lambda_star, k_c)[0]))
+
+
+def regions_of(slip: np.ndarray, lambda_star: float, k_c: float) -> np.ndarray:
+    """Fig. 3's region (Region values) of every slip value: the one classification."""
+    return np.where(slip <= lambda_star, Region.HEALTHY, np.where(slip <= k_c, Region.LIGHT, Region.DEEP))

@@ -323,6 +323,11 @@ def build_parser(node: str) -> argparse.ArgumentParser:
     parser.add_argument("--cycles", type=int, default=None,
                         help="plant: end the landing (ABORTED) after this many braking cycles, as a calibration "
                              "burst does")
+    bus = parser.add_argument_group("bus", "override the scenario's can: section, e.g. a real adapter: "
+                                    "--interface pcan --channel PCAN_USBBUS1 --bitrate 1000000")
+    bus.add_argument("--interface", default=None, help="python-can interface (can.interface)")
+    bus.add_argument("--channel", default=None, help="python-can channel (can.channel)")
+    bus.add_argument("--bitrate", type=int, default=None, help="bit/s, for adapters that set it (can.bitrate_bps)")
     parser.add_argument("--time-scale", type=float, default=None,
                         help="real time: simulated seconds per wall second, as the orchestrator resolved it "
                              "(default: the scenario's clock.time_scale, 1.0 where that is auto)")
@@ -333,6 +338,9 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
               argv: list[str] | None = None) -> int:
     """Parse the node's arguments, run its loop, write its statistics; one line on any error."""
     args = build_parser(node).parse_args(argv)
+    for key, value in (("interface", args.interface), ("channel", args.channel), ("bitrate_bps", args.bitrate)):
+        if value is not None:
+            args.overrides.append(f"can.{key}={value}")
     args.stop = stop_on_signals()
     try:
         scn = load_scenario(args.scenario, args.overrides)

@@ -17,11 +17,12 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Sequence
 
 import can
 import numpy as np
 import yaml
+from plant_node.dynamics import slip_ratio
 
 from .bus import open_bus
 from .calibration import CalibrationError, TimeScale, realtime_verdict, resolve_time_scale
@@ -31,6 +32,7 @@ from .codec import Codec
 from .clock import drop_realtime_priority, set_realtime_priority
 from .node import RealtimeNotHeld
 from .runfolder import write_json
+from .params import ScenarioError
 from .scenario import Scenario
 from .sim import TRACE_COLUMNS, write_trace_csv
 from .summary import summarize
@@ -66,7 +68,7 @@ class Progress(can.Listener):
         if name == "PLANT_Speeds":
             v = f.signals["AIRCRAFT_SPEED"]
             self.values["v"] = v
-            self.values["slip"] = max(0.0, (v - self.radius * f.signals["WHEEL_SPEED"]) / v) if v > 0 else 0.0
+            self.values["slip"] = slip_ratio(v, self.radius * f.signals["WHEEL_SPEED"])
         elif name == "PLANT_SimTime":
             self.values["t"] = f.signals["SIM_TIME"]
         else:
@@ -222,22 +224,44 @@ def _stop(procs: dict[str, subprocess.Popen]) -> None:
 
 
 def run_rig(scn: Scenario, run_dir: Path, progress: bool = True,
-            time_scale: TimeScale | None = None, node_args: dict[str, list[str]] | None = None) -> tuple[dict, int]:
+            time_scale: TimeScale | None = None, node_args: dict[str, list[str]] | None = None,
+            only: Sequence[str] = NODES) -> tuple[dict, int]:
     """Land over the bus; returns (summary, exit code). Always leaves a decodable log and a summary.
 
     In real time the nodes pace at `time_scale` (simulated s per wall s): the scenario's number,
     or, for `clock.time_scale: auto`, what `calibrate` measures first (pass it in to reuse one).
+    `only`: the nodes this rig starts; the others are external (a real ECU, or a node started by
+    hand) and must join the same bus (`check_only` says what is allowed).
     """
+    check_only(scn, only)
     with stop_signals() as caught:
-        return _land(scn, run_dir, progress, time_scale, node_args, caught)
+        return _land(scn, run_dir, progress, time_scale, node_args, caught, tuple(n for n in NODES if n in only))
 
+
+def check_only(scn: Scenario, only: Sequence[str]) -> None:
+    """The nodes a run may leave to the outside: the controller or the actuator. The plant (the
+    rig's target CPU) always runs here, and a real-time run with an external node needs a set
+    time scale: calibration lands the whole rig, which it cannot do without that node."""
+    unknown = [n for n in only if n not in NODES]
+    if unknown or not only:
+        raise ScenarioError(f"--only: {', '.join(unknown) or 'nothing'} is not a node (nodes: plant, controller, "
+                            "actuator)")
+    if "plant" not in only:
+        raise ScenarioError("--only: the plant runs in the rig; an external node can take the controller's or "
+                            "the actuator's place")
+    for f in scn.faults:
+        if f.kind == "kill" and f.node not in only:
+            raise ScenarioError(f"--only: a kill fault needs the {f.node} node started here")
+    if len(set(only)) < len(NODES) and scn.clock.mode == "realtime" and isinstance(scn.clock.time_scale, str):
+        raise ScenarioError("--only: with an external node, set clock.time_scale (1.0 for a real ECU) or use "
+                            "clock.mode=lockstep; calibration needs every node")
 
 def interrupted(caught: list[str]) -> tuple[str, int]:
     return f"interrupted by {caught[0]}", 130 if caught[0] == "SIGINT" else 143
 
 
 def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | None,
-          node_args: dict[str, list[str]] | None, caught: list[str]) -> tuple[dict, int]:
+          node_args: dict[str, list[str]] | None, caught: list[str], only: tuple[str, ...]) -> tuple[dict, int]:
     realtime = scn.clock.mode == "realtime"
     if time_scale is None:
         try:
@@ -287,8 +311,12 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
 
     bus_faults = BusFaults(scn, run_dir, start_node, scale)
     try:
-        for node in NODES:
+        for node in only:
             procs[node] = start_node(node)
+        for node in (n for n in NODES if n not in only):
+            print(f"abs-hil: waiting for the external {node} node on {scn.can.interface} {scn.can.channel}: "
+                  f"start it there, e.g. python -m {node}_node --interface {scn.can.interface} --channel "
+                  f"{scn.can.channel} (with the same --set options)", file=sys.stderr)
         while True:
             time.sleep(0.01 if bus_faults.faults else 0.05)
             if caught:

@@ -10,6 +10,7 @@ One frame cycle k (t_k = k * plant.frame_period_s), the same order the bus impos
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -105,3 +106,14 @@ def write_trace_csv(path, trace: dict) -> None:
     cols = list(trace)
     np.savetxt(path, np.column_stack([trace[c] for c in cols]), delimiter=",", header=",".join(cols),
                comments="", fmt="%.9g")
+
+
+def read_trace_csv(path) -> dict[str, np.ndarray]:
+    """A trace.csv back as column -> array (what write_trace_csv wrote)."""
+    path = Path(path)
+    with path.open() as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if data.size == 0:
+        data = np.empty((0, len(header)))
+    return {name: data[:, i] for i, name in enumerate(header)}

@@ -6,6 +6,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .landing import Region, regions_of
 from .scenario import Scenario
 
 SETTLE_S = 1.0   # the paper's transient "less than 1 s": slip figures are taken after it
@@ -16,12 +17,9 @@ def region_times_s(time_s: np.ndarray, slip: np.ndarray, lambda_star: float, k_c
     if len(time_s) < 2:
         return {"healthy": 0.0, "light": 0.0, "deep": 0.0}
     dt = np.diff(time_s)
-    s = slip[:-1]
-    return {
-        "healthy": float(dt[s <= lambda_star].sum()),
-        "light": float(dt[(s > lambda_star) & (s <= k_c)].sum()),
-        "deep": float(dt[s > k_c].sum()),
-    }
+    region = regions_of(np.asarray(slip[:-1], dtype=float), lambda_star, k_c)
+    return {name: float(dt[region == r].sum())
+            for name, r in (("healthy", Region.HEALTHY), ("light", Region.LIGHT), ("deep", Region.DEEP))}
 
 
 def summarize(trace: Mapping[str, np.ndarray], scn: Scenario, *, stopped: bool, source: str,

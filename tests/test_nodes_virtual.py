@@ -5,12 +5,9 @@ import threading
 import can
 import pytest
 
-import actuator_node.__main__ as actuator_main
-import controller_node.__main__ as controller_main
-import plant_node.__main__ as plant_main
+from abs_hil import virtual_rig
 from abs_hil.buslog import read_log
 from abs_hil.codec import Codec
-from abs_hil.node import build_parser
 from abs_hil.scenario import load_scenario
 from abs_hil.sim import run_landing
 from abs_hil.summary import summarize
@@ -22,25 +19,7 @@ def land_on_virtual_bus(log_path, channel, extra=()):
             "can.interface=virtual", f"can.channel={channel}", *extra]
     scn = load_scenario(None, sets)
     codec = Codec.load()
-    args = build_parser("plant").parse_args([])
-    recorder = can.Bus(interface="virtual", channel=channel)
-    writer = can.Logger(str(log_path))
-    notifier = can.Notifier(recorder, [writer])
-    results = {}
-
-    def node(name, module):
-        results[name] = module.run(scn, codec, args)
-
-    threads = [threading.Thread(target=node, args=(n, m), daemon=True)
-               for n, m in (("actuator", actuator_main), ("controller", controller_main))]
-    for t in threads:
-        t.start()
-    node("plant", plant_main)
-    for t in threads:
-        t.join(10)
-    notifier.stop()
-    writer.stop()
-    recorder.shutdown()
+    results, _ = virtual_rig.land_on_virtual_bus(scn, codec, log_path)
     return scn, codec, results
 
 
@@ -117,7 +96,6 @@ def test_an_error_in_the_receive_path_is_counted_not_silent(monkeypatch):
 def test_one_thread_owns_the_link_delayed_frames_included(monkeypatch):
     """Every frame, a delayed one too, is decoded and E2E-checked on the thread that runs the
     node's loop (`pump`): no second thread touches the link's state or sends on its bus."""
-    import threading
     import time
 
     from abs_hil.node import NodeLink

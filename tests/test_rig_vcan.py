@@ -282,3 +282,33 @@ def test_a_stalled_plant_under_continue_lands_and_says_real_time_was_not_held(tm
     assert s["stopped"] and s["realtime_held"] is False and s["realtime_breach"]["node"] == "plant"
     assert s["overruns"]["plant"]["lateness_max_s"] >= 0.5      # the stall, in wall time
     assert "real time NOT HELD" in stdout and "plant" in stdout
+
+
+def test_an_external_controller_takes_its_place_on_the_bus(tmp_path):
+    """`abs-hil run --only plant,actuator` starts two nodes and waits; a controller started by hand
+    on the same bus (`--interface socketcan --channel vcan0`, as a real ECU would join) closes
+    the loop, and the landing equals the rig's own lock-step landing."""
+    sets = ["--set", "clock.mode=lockstep", *SHORT]
+    out = tmp_path / "external"
+    rig = subprocess.Popen([sys.executable, "-m", "abs_hil", "run", "--quiet", "--only", "plant,actuator", *sets,
+                            "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        ctrl = subprocess.run([sys.executable, "-m", "controller_node", "--interface", "socketcan",
+                               "--channel", "vcan0", "--stats", str(tmp_path / "ecu_stats.json"), *sets],
+                              capture_output=True, text=True, timeout=600, cwd=ROOT)
+        rig_out, rig_err = rig.communicate(timeout=600)
+    finally:
+        if rig.poll() is None:
+            rig.kill()
+    assert ctrl.returncode == 0, ctrl.stderr
+    assert rig.returncode == 0, rig_err + rig_out
+    assert "waiting for the external controller node" in rig_err
+    assert not (out / "controller_stats.json").exists()                 # the rig did not start one
+    ecu = json.loads((tmp_path / "ecu_stats.json").read_text())
+    assert ecu["exit_reason"] == "landing ended" and ecu["frames_sent"]["CONTROLLER_TorqueRef"] > 1000
+    s = json.loads((out / "summary.json").read_text())
+    scn = load_scenario(out / "scenario.yaml")
+    landing = run_landing(scn, codec=Codec.load())
+    sim = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
+    assert s["stopped"] and s["stop_time_s"] == pytest.approx(sim["stop_time_s"], abs=1e-6)
+    assert s["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], abs=0.01)

@@ -3,6 +3,7 @@
 import json
 
 import can
+import pytest
 
 from abs_hil.codec import Codec
 from abs_hil.landing import LandingState
@@ -67,3 +68,32 @@ def test_shutdown_waits_for_a_recorder_that_is_behind(monkeypatch):
     monkeypatch.setattr(orchestrator.time, "sleep", recorder_takes_a_few)
     orchestrator.drain(seen)
     assert seen.n == backlog          # before: a fixed 50 ms sleep stopped it 3 frames in
+
+
+def test_only_leaves_the_controller_or_actuator_outside_and_says_what_it_needs():
+    from abs_hil.orchestrator import check_only
+    from abs_hil.params import ScenarioError
+    from abs_hil.scenario import load_scenario
+    lockstep = load_scenario(None, ["clock.mode=lockstep"])
+    check_only(lockstep, ("plant", "actuator"))                       # the controller is external
+    check_only(load_scenario(None, ["clock.time_scale=1.0"]), ("plant", "controller"))
+    for scn, only, says in ((lockstep, ("controller", "actuator"), "the plant runs in the rig"),
+                            (lockstep, ("plant", "gremlin"), "gremlin is not a node"),
+                            (load_scenario(None), ("plant", "actuator"), "set clock.time_scale"),
+                            (load_scenario(None, ["clock.mode=lockstep", "faults=[{kind: kill, node: controller}]"]),
+                             ("plant", "actuator"), "kill fault needs the controller")):
+        with pytest.raises(ScenarioError, match=says):
+            check_only(scn, only)
+
+
+def test_a_node_takes_its_bus_from_the_command_line(monkeypatch):
+    from abs_hil import node
+    seen = {}
+
+    def run(scn, codec, args):
+        seen["can"] = scn.can
+        return {"exit_reason": "stopped"}
+    monkeypatch.setattr(node, "set_realtime_priority", lambda p: "off")
+    assert node.node_main("controller", run, ["--interface", "virtual", "--channel", "ecu-bench",
+                                              "--bitrate", "500000"]) == 0
+    assert (seen["can"].interface, seen["can"].channel, seen["can"].bitrate_bps) == ("virtual", "ecu-bench", 500000)
