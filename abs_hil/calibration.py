@@ -7,6 +7,13 @@ CPU (the UML guest) that is the work every real-time period must fit; on more co
 upper bound. The scale picked is the fastest at which that cycle takes at most
 `clock.calibration_utilisation` of a wall period, never above 1.0, rounded down to two
 significant digits.
+
+The default 0.2 leaves room for what a real-time cycle costs beyond a lock-step one: each node
+sleeps to its deadline and wakes on a timer, reads the clock for its schedule, and drains its
+socket. Measured in the guest (2026-12-16, one boot): the nodes' CPU per cycle summed to 0.93 ms
+in the lock-step burst (1.41 ms of wall time per cycle) and to 1.95 ms in the real-time landing
+that followed; at 0.4 of the lock-step cycle the real-time nodes needed over half of each period
+and the run did not hold real time with the host busy.
 """
 
 from __future__ import annotations

@@ -60,8 +60,9 @@ class ClockParams:
                                         "after a release is an overrun")
     realtime_priority: int = param(20, ge=0, le=98, doc="real time: SCHED_FIFO priority of the nodes (the "
                                    "recorder runs one below), where the OS permits it; 0 = ordinary scheduling")
-    calibration_utilisation: float = param(0.4, gt=0, le=1, doc="time_scale auto: the share of each wall period "
-                                           "that one measured node cycle of the whole rig may take")
+    calibration_utilisation: float = param(0.2, gt=0, le=1, doc="time_scale auto: the share of each wall period "
+                                           "that one measured lock-step cycle of the whole rig may take (a real-time "
+                                           "cycle costs about twice its CPU)")
     calibration_cycles: int = param(300, ge=50, doc="time_scale auto: lock-step cycles measured before the landing")
     frame_timeout_s: float = param(2.0, gt=0, doc="lock-step: longest wait (wall) for a frame before giving up")
     startup_timeout_s: float = param(15.0, gt=0, doc="longest wait (wall) for the other nodes to come up")
