@@ -133,6 +133,24 @@ class LatenessStats:
         return out
 
 
+def _idle_until(target_s: float, idle: Callable[[float], object] | None) -> float:
+    """Sleep, or call `idle(remaining)` until CLOCK_MONOTONIC reaches `target_s`; returns the
+    time then. Reached late, `idle(0)` still runs once: what came in meanwhile is taken."""
+    now = time.monotonic()
+    if idle is None:
+        if now < target_s:
+            time.sleep(target_s - now)
+            now = time.monotonic()
+        return now
+    if now >= target_s:
+        idle(0.0)
+        return time.monotonic()
+    while now < target_s:
+        idle(target_s - now)
+        now = time.monotonic()
+    return now
+
+
 class DeadlineClock:
     """Releases cycle k at simulated time phase_s + k * period_s on the run clock; never drifts.
 
@@ -170,15 +188,17 @@ class DeadlineClock:
         """Simulated time of cycle k's release (default: the current cycle)."""
         return self.phase_s + (self.k if k is None else k) * self.period_s
 
-    def wait(self) -> float:
+    def wait(self, idle: Callable[[float], object] | None = None) -> float:
         """Sleep to the next release; returns the lateness of this wake-up (wall s), a stall in
         the sleep included. A node that wakes a period or more late has itself not been running:
-        `resumed_s` (simulated) marks that, so it does not take its peers' silence for a fault."""
+        `resumed_s` (simulated) marks that, so it does not take its peers' silence for a fault.
+
+        `idle(timeout_s)`, if given, is what the node does instead of sleeping (`NodeLink.pump`:
+        wait on its socket and take each frame as it comes), so its receiving is done in the
+        idle time before the release, not in its working time after it.
+        """
         release = self.release_s(self.k)
-        now = time.monotonic()
-        if now < release:
-            time.sleep(release - now)
-            now = time.monotonic()
+        now = _idle_until(release, idle)
         late = now - release
         self.stats.add(late)
         self.stats.release_s.append(release - self.run.epoch_s)
@@ -198,12 +218,11 @@ class DeadlineClock:
             self.resumed_s = self.sim_time_s()
         return late
 
-    def pause_until(self, fraction: float) -> None:
-        """Sleep to `fraction` of the current period (the plant's feedback sample); not work time."""
-        pause = self.release_s(self.k) + fraction * self.wall_period_s - time.monotonic()
-        if pause > 0:
-            time.sleep(pause)
-            self._paused += pause
+    def pause_until(self, fraction: float, idle: Callable[[float], object] | None = None) -> None:
+        """Sleep (or `idle`, as in `wait`) to `fraction` of the current period (the plant's
+        feedback sample); not work time."""
+        start = time.monotonic()
+        self._paused += max(0.0, _idle_until(self.release_s(self.k) + fraction * self.wall_period_s, idle) - start)
 
     def end_cycle(self) -> None:
         self.k += 1

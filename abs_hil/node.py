@@ -440,8 +440,7 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
                                   link.stats(exit_reason="peer lost"))
         else:
             assert clock is not None
-            clock.wait()
-            link.pump()       # what came in since the last cycle; E2E ages from kernel timestamps
+            clock.wait(idle=link.pump)    # receives while it waits; E2E ages from kernel timestamps
             link.now_s, link.resumed_s = clock.sim_time_s(), clock.resumed_s
             frame = link.latest.get(input_name)
         on_cycle(frame, k)

@@ -70,7 +70,7 @@ def run(scn, codec, args) -> dict:
                     time.sleep(0.01)
                 break
             if not lockstep:
-                clock.wait()
+                clock.wait(idle=link.pump)
             # Time first: a log reader dates each speed frame from the PLANT_SimTime before it.
             if k % DIAG_EVERY_CYCLES == 0:
                 link.send("PLANT_SimTime", {"SIM_TIME": out.time_s, "LANDING_STATE": LandingState.BRAKING})
@@ -90,8 +90,9 @@ def run(scn, codec, args) -> dict:
             else:
                 # Sample the feedback late in the cycle: the answer to this cycle's speeds has
                 # arrived by then, and integrating t_k -> t_k+1 still ends before the next release.
-                clock.pause_until(scn.clock.feedback_sample)
-                link.pump()       # what came in since the last sample; E2E ages from kernel timestamps
+                # Receives while it waits for the sample (E2E ages from kernel timestamps), so the
+                # short rest of the period is left for integrating.
+                clock.pause_until(scn.clock.feedback_sample, idle=link.pump)
                 link.now_s = clock.sim_time_s() + scn.clock.feedback_sample * period
                 link.resumed_s = clock.resumed_s
                 fb = link.latest.get("ACTUATOR_Feedback")

@@ -202,3 +202,30 @@ def test_a_safe_ramp_of_a_few_cycles_is_jitter_a_longer_one_is_not():
     long = dict(short, safe_ramp_cycles=4)
     assert realtime_verdict(scn, {"plant": plant, "actuator": short}, None)["realtime_held"] is True
     assert realtime_verdict(scn, {"plant": plant, "actuator": long}, None)["realtime_held"] is False
+
+
+def test_waiting_on_the_socket_takes_frames_before_the_release(monkeypatch):
+    """With `idle` (NodeLink.pump), a node waits for its release by receiving: each frame is
+    taken as it comes, before the release, and the wait still ends at the release."""
+    import types
+
+    from abs_hil import clock as clock_mod
+    now = [100.0]
+    fake = types.SimpleNamespace(monotonic=lambda: now[0], sleep=lambda s: None, time=lambda: now[0])
+    monkeypatch.setattr(clock_mod, "time", fake)
+    timeouts = []
+
+    def idle(timeout_s):               # a frame every 0.4 ms while waiting, else the full timeout
+        timeouts.append(timeout_s)
+        now[0] += min(timeout_s, 0.0004)
+    run = clock_mod.RunClock(100.0, 1.0, 0.0)
+    c = clock_mod.DeadlineClock(1e-3, clock_mod.LatenessStats(), run)
+    c.k = 1                            # release at 100.001
+    late = c.wait(idle=idle)
+    assert late == pytest.approx(0.0, abs=1e-12) and len(timeouts) == 3      # 0.4 + 0.4 + 0.2 ms
+    assert timeouts[0] == pytest.approx(1e-3) and timeouts[-1] == pytest.approx(0.2e-3)
+    now[0] = 100.0025                  # the next release (100.002) has passed: one drain, no wait
+    timeouts.clear()
+    c.k = 2
+    c.wait(idle=idle)
+    assert timeouts == [0.0]
