@@ -136,6 +136,24 @@ class NodeLink:
         self._release_due()
         return self.delivered - before
 
+    def announce_until(self, done: Callable[[], bool], announce: Callable[[], None], timeout_s: float,
+                       every_s: float = 0.01) -> bool:
+        """Start-up: `announce()` every `every_s` and receive in between, until `done()` or
+        `timeout_s` has passed; whether it is done. Paced on the clock, not on arrivals: a node
+        that announced itself per frame received would answer its peers' announcements with
+        its own, a storm of start-up frames."""
+        deadline = time.monotonic() + timeout_s
+        next_s = time.monotonic()
+        while not done():
+            now = time.monotonic()
+            if now > deadline:
+                return False
+            if now >= next_s:
+                announce()
+                next_s = now + every_s
+            self.pump(max(0.0, next_s - now))
+        return True
+
     def _recv(self, timeout_s: float) -> can.Message | None:
         try:
             return self.bus.recv(timeout_s)
@@ -405,15 +423,11 @@ def respond(link: NodeLink, input_name: str, status_message: str, period_s: floa
     `hops` is this node's place in the chain after the plant (controller 1, actuator 2).
     """
     scn = link.scn
-    deadline = time.monotonic() + scn.clock.startup_timeout_s
-    while input_name not in link.first_arrival_s and not landing_over(link):
-        link.pump(0.01)
-        if input_name in link.first_arrival_s:
-            break
-        if time.monotonic() > deadline:
-            raise NodeFailure(f"no {input_name} frame within {scn.clock.startup_timeout_s} s",
-                              link.stats(exit_reason="peer lost"))
-        link.send_status(status_message, NodeState.INIT)
+    if not link.announce_until(lambda: input_name in link.first_arrival_s or landing_over(link),
+                               lambda: link.send_status(status_message, NodeState.INIT),
+                               scn.clock.startup_timeout_s):
+        raise NodeFailure(f"no {input_name} frame within {scn.clock.startup_timeout_s} s",
+                          link.stats(exit_reason="peer lost"))
     lockstep = scn.clock.mode == "lockstep"
     clock = None
     if not lockstep:

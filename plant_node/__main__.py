@@ -22,13 +22,12 @@ DIAG_EVERY_CYCLES = 10
 
 
 def wait_for_peers(link: NodeLink, timeout_s: float) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not all(p in link.latest for p in PEERS):
-        if time.monotonic() > deadline:
-            missing = ", ".join(p.split("_")[0].lower() for p in PEERS if p not in link.latest)
-            raise NodeFailure(f"no status frame from {missing} node within {timeout_s} s", link.stats())
-        link.send("PLANT_SimTime", {"SIM_TIME": 0.0, "LANDING_STATE": LandingState.WAITING})
-        link.pump(0.01)
+    if not link.announce_until(lambda: all(p in link.latest for p in PEERS),
+                               lambda: link.send("PLANT_SimTime", {"SIM_TIME": 0.0,
+                                                                   "LANDING_STATE": LandingState.WAITING}),
+                               timeout_s):
+        missing = ", ".join(p.split("_")[0].lower() for p in PEERS if p not in link.latest)
+        raise NodeFailure(f"no status frame from {missing} node within {timeout_s} s", link.stats())
 
 
 def run(scn, codec, args) -> dict:

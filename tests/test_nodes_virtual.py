@@ -125,3 +125,25 @@ def test_one_thread_owns_the_link_delayed_frames_included(monkeypatch):
         link.close()
     assert got == 2 and link.received == {"PLANT_Speeds": 1, "PLANT_SimTime": 1}
     assert set(threads) == {threading.current_thread()}
+
+
+def test_start_up_announcements_are_paced_on_the_clock_not_on_arrivals(monkeypatch):
+    """A peer's frame every 1 ms must not make a starting node announce itself every 1 ms (the
+    nodes answered each other's announcements: a storm of start-up frames)."""
+    import types
+
+    from abs_hil import node as node_mod
+    now = [0.0]
+    monkeypatch.setattr(node_mod, "time", types.SimpleNamespace(monotonic=lambda: now[0]))
+    scn = load_scenario(None, ["can.interface=virtual", "can.channel=abs-hil-announce"])
+    link = node_mod.NodeLink("controller", scn, Codec.load(), ("PLANT_Speeds",))
+    try:
+        def a_frame_each_ms(timeout_s=0.0, drain=True):
+            now[0] += min(timeout_s, 0.001)
+            return 1
+        monkeypatch.setattr(link, "pump", a_frame_each_ms)
+        sent = []
+        assert link.announce_until(lambda: now[0] >= 0.0555, lambda: sent.append(now[0]), timeout_s=1.0)
+    finally:
+        link.close()
+    assert sent == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.05], abs=1e-9)
