@@ -91,7 +91,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     scenarios = {c: load_scenario(args.scenario, overrides + [f"controller.type={c}"]) for c in ("ablf", "pbm")}
     name = scenarios["ablf"].name
     root = new_run_dir("compare", name, args.out)    # runs/<timestamp>-compare-<scenario>/
-    from .orchestrator import run_rig, stop_signals
+    from .orchestrator import interrupted, run_rig, stop_signals
     codes = {}
     with stop_signals() as caught:   # a signal ends the run under way, and no other starts
         if not args.sim:   # one time scale for both laws, measured once
@@ -99,8 +99,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
             scale = resolve_time_scale(scenarios["ablf"], root / "calibration")
         for c, scn in scenarios.items():
             if caught:
-                print(f"abs-hil: error: interrupted by {caught[0]}: no {c} run", file=sys.stderr)
-                codes[c] = 130 if caught[0] == "SIGINT" else 143
+                reason, codes[c] = interrupted(caught)
+                print(f"abs-hil: error: {reason}: no {c} run", file=sys.stderr)
                 continue
             run_dir = new_run_dir(name, c, root / c)
             if args.sim:

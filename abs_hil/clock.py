@@ -133,10 +133,9 @@ class LatenessStats:
         return out
 
 
-def _idle_until(target_s: float, idle: Callable[[float], object] | None) -> float:
-    """Sleep, or call `idle(remaining)` until CLOCK_MONOTONIC reaches `target_s`; returns the
-    time then. Reached late, `idle(0)` still runs once: what came in meanwhile is taken."""
-    now = time.monotonic()
+def _idle_until(target_s: float, idle: Callable[[float], object] | None, now: float) -> float:
+    """From `now`, sleep, or call `idle(remaining)`, until CLOCK_MONOTONIC reaches `target_s`;
+    returns the time then. Reached late, `idle(0)` still runs once: what came in meanwhile is taken."""
     if idle is None:
         if now < target_s:
             time.sleep(target_s - now)
@@ -198,7 +197,7 @@ class DeadlineClock:
         idle time before the release, not in its working time after it.
         """
         release = self.release_s(self.k)
-        now = _idle_until(release, idle)
+        now = _idle_until(release, idle, time.monotonic())
         late = now - release
         self.stats.add(late)
         self.stats.release_s.append(release - self.run.epoch_s)
@@ -221,8 +220,9 @@ class DeadlineClock:
     def pause_until(self, fraction: float, idle: Callable[[float], object] | None = None) -> None:
         """Sleep (or `idle`, as in `wait`) to `fraction` of the current period (the plant's
         feedback sample); not work time."""
-        start = time.monotonic()
-        self._paused += max(0.0, _idle_until(self.release_s(self.k) + fraction * self.wall_period_s, idle) - start)
+        start = time.monotonic()     # one clock read: a system call in the UML guest
+        self._paused += max(0.0, _idle_until(self.release_s(self.k) + fraction * self.wall_period_s, idle, start)
+                            - start)
 
     def end_cycle(self) -> None:
         self.k += 1

@@ -365,6 +365,7 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
         codec = Codec.load(scn.can.dbc_path or None)
         args.priority = (set_realtime_priority(scn.clock.realtime_priority) if scn.clock.mode == "realtime"
                          else "off")
+        stats: dict | None
         try:
             stats = run(scn, codec, args)
         finally:
@@ -377,11 +378,9 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
         return 2
     except NodeFailure as exc:
         print(f"{node}_node: error: {exc}", file=sys.stderr)
-        failed, code = exc.stats, exc.exit_code
-        if failed is None:
-            return code
-        stats = failed
-        stats["scheduling"] = getattr(args, "priority", "off")
+        stats, code = exc.stats, exc.exit_code
+        if stats is not None:
+            stats["scheduling"] = getattr(args, "priority", "off")
     if args.stats and stats is not None:
         Path(args.stats).write_text(json.dumps(stats, indent=2) + "\n")
     timing = getattr(args, "timing", None)

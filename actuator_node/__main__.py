@@ -30,7 +30,8 @@ def run(scn, codec, args) -> dict:
             state["ref"], state["safe"] = (frame.signals["TORQUE_REF"] if frame is not None else 0.0), False
         fb = actuator.step(state["ref"])
         status = FeedbackStatus.REF_TIMEOUT_SAFE_RAMP if state["safe"] else fb.status
-        if status == FeedbackStatus.OK and link.rejected_since_last("CONTROLLER_TorqueRef"):
+        rejected = link.rejected_since_last("CONTROLLER_TorqueRef")    # asked every cycle: "since the last frame"
+        if status == FeedbackStatus.OK and rejected:
             status = FeedbackStatus.E2E_ERROR
         link.send("ACTUATOR_Feedback", {"PRESSURE": fb.pressure_pa, "TORQUE_MEAS": fb.torque_nm,
                                         "MOTOR_CURRENT": fb.motor_current_a, "STATUS": status})

@@ -35,7 +35,8 @@ def run(scn, codec, args) -> dict:
             held.update(TORQUE_REF=out.torque_ref_nm, MODE=out.mode, STATUS=out.status)
             modes[Mode(out.mode).name] += 1
             statuses[Status(out.status).name] += 1
-        if held["STATUS"] == Status.OK and link.rejected_since_last("PLANT_Speeds"):
+        rejected = link.rejected_since_last("PLANT_Speeds")     # asked every cycle: "since the last frame"
+        if held["STATUS"] == Status.OK and rejected:
             link.send("CONTROLLER_TorqueRef", {**held, "STATUS": Status.E2E_ERROR})
         else:
             link.send("CONTROLLER_TorqueRef", held)
