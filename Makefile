@@ -68,11 +68,14 @@ runways: $(STAMP)
 faults: $(STAMP)
 	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil faults $(SCENARIO) $(SET)
 
-## bench: model cost, real-time headroom, loop latency, deadline misses and bus load -> bench/results.{json,md}
+## bench: model cost, real-time headroom, loop latency, deadline misses, bus load -> bench/results.{json,md}; the engine -> bench/engine/
 # (in the UML guest /proc/cpuinfo says "UML": the host's CPU model and core count go in by the environment)
+# The engine's part runs on the host first (bench/engine/): it spreads a campaign over both cores,
+# and the guest has one CPU.
 bench: $(STAMP)
+	$(PY) -m abs_hil bench --only engine --out bench/engine
 	ABS_HIL_HOST_CPU="$$(sed -n 's/^model name[[:space:]]*: *//p' /proc/cpuinfo | head -n 1)" ABS_HIL_HOST_CORES="$$(nproc)" \
-	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil bench
+	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil bench --skip engine
 
 ## docs: regenerate the committed results from runs on this machine, each stamped with commit, machine
 ## and date: docs/paper (make compare), docs/faults.md (make faults), docs/cycle-cost.md (cycle cost);

@@ -38,16 +38,45 @@ class PlantOutputs:
     stopped: bool
 
 
-def step_constants(ac: AircraftParams, aero: AeroParams, wheel: WheelParams) -> tuple:
-    """The integrator's constants, eqs. (1), (2), (4), (5) with their products taken once:
-    (m, n, rho/2, C_x S_x, C_y S_y b, C_sx S_sx, C_sx S_sx h_s, T_0_ini, k_t, h_t, m g b, a + b, h_c,
-    R_g, 1/I, B). Plain arithmetic, so the vectorised engine takes it with arrays for fields."""
-    cs = aero.chute_drag_coeff * aero.chute_area_m2
-    return (ac.mass_kg, ac.main_wheel_count, 0.5 * aero.air_density_kgpm3, aero.drag_coeff * aero.drag_area_m2,
-            aero.lift_coeff * aero.lift_area_m2 * ac.nose_gear_arm_m, cs, cs * ac.chute_arm_m,
-            aero.engine_idle_thrust_n, aero.engine_speed_coeff_n_per_mps, ac.engine_arm_m,
-            ac.mass_kg * ac.gravity_mps2 * ac.nose_gear_arm_m, ac.main_gear_arm_m + ac.nose_gear_arm_m,
-            ac.cg_height_m, wheel.radius_m, 1.0 / wheel.inertia_kgm2, wheel.viscous_drag_nms_per_rad)
+@dataclass(frozen=True)
+class EulerConstants:
+    """The integrator's constants: eqs. (1), (2), (4), (5) with their products taken once and the
+    aero and thrust terms as polynomials in V, so that one step is few operations:
+        n N_1           = (load0 + V (load1 + V load2)) / (ab + mu hc)           eqs. (1), (2)
+        V + dt dV/dt    = V + (force0 + V (force1 + V force2) - mu n N_1) dt_per_m      eq. (4)
+        w + dt dw/dt    = w wheel_keep + mu n N_1 wheel_mu - T_b wheel_torque           eq. (5)
+    Plain arithmetic, so the vectorised engine takes it with arrays for fields, and its steps equal
+    the scalar plant's bit for bit (tests/test_engine.py)."""
+    load0: float
+    load1: float
+    load2: float
+    ab: float
+    hc: float
+    force0: float
+    force1: float
+    force2: float
+    dt_per_m: float
+    wheel_keep: float
+    wheel_mu: float
+    wheel_torque: float
+    radius_m: float
+
+
+def euler_constants(ac: AircraftParams, aero: AeroParams, wheel: WheelParams, dt_s: float) -> EulerConstants:
+    cs = aero.chute_drag_coeff * aero.chute_area_m2              # C_sx S_sx
+    half_rho = 0.5 * aero.air_density_kgpm3
+    ht, kt, t0 = ac.engine_arm_m, aero.engine_speed_coeff_n_per_mps, aero.engine_idle_thrust_n
+    inv_i = 1.0 / wheel.inertia_kgm2
+    return EulerConstants(
+        load0=ac.mass_kg * ac.gravity_mps2 * ac.nose_gear_arm_m - t0 * ht,        # m g b - T_0 h_t
+        load1=-kt * ht,
+        load2=half_rho * (cs * ac.chute_arm_m - aero.lift_coeff * aero.lift_area_m2 * ac.nose_gear_arm_m),
+        ab=ac.main_gear_arm_m + ac.nose_gear_arm_m, hc=ac.cg_height_m,
+        force0=t0, force1=kt, force2=-half_rho * (aero.drag_coeff * aero.drag_area_m2 + cs),
+        dt_per_m=dt_s / ac.mass_kg,
+        wheel_keep=1.0 - wheel.viscous_drag_nms_per_rad * inv_i * dt_s,
+        wheel_mu=wheel.radius_m / ac.main_wheel_count * inv_i * dt_s, wheel_torque=inv_i * dt_s,
+        radius_m=wheel.radius_m)
 
 
 class Plant:
@@ -61,7 +90,7 @@ class Plant:
             del self.runway.starts_m[1:]
         self.segment = 0                         # the runway segment under the wheel
         self.friction = self.runway.curves[0]
-        self.constants = step_constants(aircraft, aero, wheel)
+        self.constants = euler_constants(aircraft, aero, wheel, plant.dt_s)
         self.state = PlantState(0.0, initial.aircraft_speed_mps,
                                 initial.wheel_ground_speed_mps / wheel.radius_m, 0.0)
 
@@ -96,8 +125,10 @@ class Plant:
             return True
         dt = self.params.dt_s
         v_stop = self.params.stop_speed_mps
-        m, n, half_rho, cxsx, cysy_b, cs, cs_hs, t0, kt, ht, mgb, ab, hc, r, inv_i, b_drag = self.constants
-        tb = torque_nm
+        k = self.constants
+        l0, l1, l2, ab, hc, f0, f1, f2 = k.load0, k.load1, k.load2, k.ab, k.hc, k.force0, k.force1, k.force2
+        dtm, keep, wmu, r = k.dt_per_m, k.wheel_keep, k.wheel_mu, k.radius_m
+        tbt = torque_nm * k.wheel_torque
         v, w, x, t = s.aircraft_speed_mps, s.wheel_speed_radps, s.distance_m, s.time_s
         exp = math.exp
         left = n_steps
@@ -122,15 +153,11 @@ class Plant:
                     mu = c1 * (1.0 - exp(-c2 * lam)) - c3 * lam
                 else:
                     mu = mu_of(lam)
-                q = half_rho * v * v
-                thrust = t0 + kt * v
-                chute = q * cs
-                load = (mgb - q * cysy_b + q * cs_hs - thrust * ht) / (ab + mu * hc)    # n*N_1, eq. (1)
-                dv = (thrust - q * cxsx - chute - mu * load) / m                       # eq. (4)
-                dw = (-b_drag * w + load / n * r * mu - tb) * inv_i                    # eq. (5)
+                ml = mu * (((v * l2 + l1) * v + l0) / (mu * hc + ab))  # mu n N_1, eqs. (1), (2)
+                dv_dt = (((v * f2 + f1) * v + f0) - ml) * dtm           # dt dV/dt, eq. (4)
                 x += v * dt
-                v += dv * dt
-                w += dw * dt
+                v += dv_dt
+                w = w * keep + ml * wmu - tbt                          # w + dt dw/dt, eq. (5)
                 if w < 0.0:   # the wheel cannot spin backwards: a locked wheel stays locked
                     w = 0.0
                 t += dt

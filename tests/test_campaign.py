@@ -2,6 +2,7 @@
 input in one line naming the key; a small campaign runs end to end on two processes."""
 
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -165,3 +166,35 @@ vary: {aircraft.mass_kg: {choice: [12000, 18000]}}
             distributed.Client(lc) as client:
         r = run_campaign(c, tmp_path / "o", executor=client.get_executor())
     assert r["landings"] == 2 and r["stopped_share"] == 1.0
+
+
+def test_an_interrupted_campaign_keeps_what_has_landed(tmp_path):
+    """SIGINT mid-campaign: the chunks stop at their next check, the landings that have ended are
+    written (landings.csv, campaign.json marked interrupted), one error line, exit 130."""
+    path = _file(tmp_path, """
+name: cut
+n: 4
+set: {actuator.model: ideal, plant.max_time_s: 3000.0}
+vary:
+  initial.aircraft_speed_mps: {choice: [5.0]}
+  initial.wheel_ground_speed_mps: {same: initial.aircraft_speed_mps}
+  controller.type: {grid: [ablf, "off"]}     # unbraked, idle thrust keeps it rolling: it never stops
+""")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "abs_hil", "campaign", str(path), "--out", str(out), "--jobs", "2"],
+                            stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        for line in proc.stderr:            # the progress line that counts the short landings
+            if "] 4/8 landings" in line:
+                break
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "abs-hil: error: interrupted by SIGINT: 4 of 8 landings landed; " \
+        "the run folder holds them"
+    result = json.loads((out / "campaign.json").read_text())
+    assert result["interrupted"] == "interrupted by SIGINT: 4 of 8 landings" and result["landings"] == 4
+    rows = (out / "landings.csv").read_text().splitlines()[1:]
+    assert len(rows) == 4 and all(",True," in r for r in rows)

@@ -87,6 +87,31 @@ def test_twenty_random_variants_equal_the_scalar_landing():
         assert e["peak_torque_nm"] == pytest.approx(s["peak_torque_nm"], rel=1e-6), i
 
 
+@pytest.mark.slow
+def test_the_array_step_is_the_scalar_plants_step_bit_for_bit():
+    """The engine's two integrators, the array one (every landing at once) and the scalar plants
+    (a small batch, and each landing's last frame), give the same numbers to the last bit, so the
+    engine may hand a landing from one to the other at any frame."""
+    rng = random.Random(5)
+    scenarios = [load_scenario(None, _variant(rng)) for _ in range(12)]
+    arrays = land_batch(scenarios, scalar_below=0)
+    scalar = land_batch(scenarios, scalar_below=len(scenarios) + 1)
+    for i in range(len(scenarios)):
+        assert arrays.summary(i) == scalar.summary(i), i
+
+
+def test_a_batch_asked_to_stop_ends_early_with_what_has_ended():
+    sets = ["actuator.model=ideal", "plant.max_time_s=20"]
+    short = load_scenario(None, sets + ["initial.aircraft_speed_mps=5", "initial.wheel_ground_speed_mps=5"])
+    long = load_scenario(None, sets)
+    ended: list[int] = []
+    asked = iter(range(10**6))
+    batch = land_batch([short, long], on_end=lambda at, _: ended.extend(int(i) for i in at),
+                       should_stop=lambda: next(asked) >= 3)        # after 1.5 s of landing
+    assert ended == [0] and list(batch.ended) == [True, False]
+    assert batch.summary(0)["stopped"] and 0.0 < batch.summary(0)["stop_time_s"] < 1.5
+
+
 @pytest.mark.parametrize("sets,key", [
     (["actuator.model=ideal", f"controller.type={ROOT / 'examples' / 'threshold_abs.py'}:ThresholdAbs"],
      "is not in the vectorised engine"),

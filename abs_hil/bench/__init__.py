@@ -15,11 +15,13 @@ figure, `n`):
              log (PLANT_Speeds -> the first ACTUATOR_Feedback after it, same cycle).
   bus load   frames/s and the share of 500 kbit/s and 1 Mbit/s at worst-case stuffed frame
              lengths, from the DBC's cycle times and from the recorded runs.
-  engine     the vectorised engine (abs_hil/campaign/engine.py): landings/s for N = 1 .. 1000 in
-             one process, against the scalar landing's, over the same variants.
+  engine     the vectorised engine (abs_hil/campaign/engine.py): landings/s and memory for N = 1 ..
+             10,000 in one process, and a campaign file on two processes, each against the scalar
+             landing's over the same variants (abs_hil/bench/engine.py).
   platform   what the bus runs are made of on this machine: a clock read, a thread hand-off, a
              vcan send, a send -> receive.
-Writes <out>/results.json and <out>/results.md (printed too); run folders go to <out>/raw/.
+`sections` (`--only`, `--skip`) picks what runs. Writes <out>/results.json and <out>/results.md
+(printed too); run folders go to <out>/raw/.
 The vcan parts need a vcan0 (`make bench` runs the whole bench in the UML guest where the kernel
 has no CAN); without one they are reported as skipped."""
 
@@ -52,21 +54,31 @@ def run_bench(cfg: BenchConfig, stream=None, profile: bool = False) -> dict:
             print(f"bench: {text} ({time.monotonic() - t_start:.0f} s)", file=stream, flush=True)
 
     res: dict = {}
-    say("in-process landing")
-    res["landing"], trace = bench_landing(cfg)
-    say("model cost")
-    res["models"] = bench_models(cfg, trace)
-    say("codec cost")
-    res["codec"] = bench_codec(cfg)
-    say("vectorised engine")
-    res["engine"] = bench_engine(cfg)
-    say("platform primitives")
-    res["platform"] = bench_platform(cfg, vcan)
-    say("lock step (in-process, virtual bus" + (", vcan0)" if vcan else ")"))
-    res["lockstep"] = bench_lockstep(cfg, vcan)
-    say("real time" + ("" if vcan else ": skipped, no vcan0"))
-    res["realtime"] = bench_realtime(cfg, vcan)
-    res["bus_load"] = {"analytic": analytic_bus_load(Codec.load())}
+    on = set(cfg.sections)
+    trace = None
+    if "landing" in on or "models" in on:
+        say("in-process landing")
+        res["landing"], trace = bench_landing(cfg)
+    if "models" in on and trace is not None:       # the models replay the landing's trace
+        say("model cost")
+        res["models"] = bench_models(cfg, trace)
+    if "codec" in on:
+        say("codec cost")
+        res["codec"] = bench_codec(cfg)
+    if "engine" in on:
+        say("vectorised engine")
+        res["engine"] = bench_engine(cfg)
+    if "platform" in on:
+        say("platform primitives")
+        res["platform"] = bench_platform(cfg, vcan)
+    if "lockstep" in on:
+        say("lock step (in-process, virtual bus" + (", vcan0)" if vcan else ")"))
+        res["lockstep"] = bench_lockstep(cfg, vcan)
+    if "realtime" in on:
+        say("real time" + ("" if vcan else ": skipped, no vcan0"))
+        res["realtime"] = bench_realtime(cfg, vcan)
+    if "codec" in on:
+        res["bus_load"] = {"analytic": analytic_bus_load(Codec.load())}
     if profile:
         say("profile")
         res["profile"] = profile_landing(cfg)

@@ -6,7 +6,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from abs_hil.analysis.stamp import ROOT
+
 SCHEMA = "abs-hil-bench/1"
+SECTIONS = ("landing", "models", "codec", "engine", "platform", "lockstep", "realtime")
 
 
 BITRATES_BPS = (500_000, 1_000_000)
@@ -25,6 +28,8 @@ TARGETS = {
     "realtime_1ms_miss_rate": 0.001,     # <=, every node
     "realtime_1ms_lateness_p99_s": 200e-6,   # <, every node
     "bus_load_share_1mbit": 0.40,        # <
+    "engine_x_scalar": 20.0,             # >=, a campaign on 2 processes against the scalar landing
+    "engine_memory_gb_10k": 2.0,         # <, 10,000 landings
 }
 
 
@@ -35,9 +40,14 @@ class BenchConfig:
     landing_repeats: int = 3       # in-process landings
     bus_repeats: int = 3           # every bus run (lock step on vcan and virtual, each real-time period)
     plant_steps: int = 50_000
-    engine_sizes: tuple[int, ...] = (1, 10, 100, 1000)     # the vectorised engine's batch sizes
+    engine_sizes: tuple[int, ...] = (1, 10, 100, 1000, 10000)     # the vectorised engine's batch sizes
     engine_scalar_landings: int = 20                      # the scalar reference, landed one after another
     engine_speed_mps: float = 30.0                        # touchdown of the engine's landings
+    engine_campaign: Path | None = ROOT / "campaigns" / "robustness.yaml"    # landed as `abs-hil campaign` does
+    engine_campaign_n: int | None = None                  # its random draws (None: the file's n)
+    engine_jobs: int = 2
+    engine_scalar_sample: int = 40                        # of its variants, landed one after another
+    engine_sample_seed: int = 1
     step_calls: int = 5_000        # controller / actuator steps per repeat
     codec_calls: int = 5_000
     platform_calls: int = 2_000
@@ -47,12 +57,14 @@ class BenchConfig:
     periods_s: tuple[float, ...] = (0.001, 0.002, 0.005)
     bus: bool = True                             # the vcan runs (skipped without a vcan0)
     run_timeout_s: float = 300.0
+    sections: tuple[str, ...] = SECTIONS         # what to measure (`--only`, `--skip`)
 
     @classmethod
     def quick(cls, **kw) -> "BenchConfig":
         """A smoke run (seconds): every section, tiny counts, one repeat, short landings."""
         base: dict[str, Any] = dict(micro_repeats=2, landing_repeats=1, bus_repeats=1, plant_steps=2_000,
                                     engine_sizes=(1, 4), engine_scalar_landings=2, engine_speed_mps=5.0,
+                                    engine_campaign=None,
                                     step_calls=200,
                     codec_calls=200, platform_calls=100, bus_speed_mps=5.0, virtual_sim_s=0.5,
                     landing_sets=("initial.aircraft_speed_mps=10", "initial.wheel_ground_speed_mps=10"))

@@ -54,6 +54,16 @@ def evaluate_targets(res: dict) -> list[dict]:
     else:
         t.append({"target": "real time at 1 ms: <= 0.1 % misses, p99 lateness < 200 us", "value": None,
                   "unit": "", "met": None})
+    camp = (res.get("engine") or {}).get("campaign")
+    if res.get("engine"):
+        x = camp["x_scalar"] if camp else None
+        t.append({"target": "engine campaign >= 20x the scalar landing (same variants, 2 processes)", "value": x,
+                  "unit": "x", "met": None if x is None else x >= TARGETS["engine_x_scalar"]})
+        eng = res["engine"]
+        big = max(eng["one_process"], key=lambda row: row["n"])
+        mem = (big["batch_peak_bytes"] + big["n"] * eng["scenario_bytes"]) / 1e9
+        t.append({"target": f"engine memory for {big['n']} landings (batch and scenarios) < 2 GB", "value": mem,
+                  "unit": "GB", "met": mem < TARGETS["engine_memory_gb_10k"] if big["n"] >= 10000 else None})
     share = res.get("bus_load", {}).get("analytic", {}).get("share_1000000")
     t.append({"target": "bus load < 40 % of 1 Mbit/s (DBC cycle times, worst-case stuffing)",
               "value": None if share is None else share * 100, "unit": "%",
@@ -134,10 +144,25 @@ def render_markdown(results: dict) -> str:
         L += ["", "## Vectorised engine", "",
               f"Landings per second of `land_batch` in one process against the scalar landing's "
               f"({eng['scalar_landings_per_s']:.2f}/s over {eng['scalar_landings']} landings one after another), "
-              f"touchdown {eng['touchdown_mps']:g} m/s, ABLF, ideal actuator, the same run:", "",
-              "| N | wall | landings/s | x scalar |", "|---|---|---|---|"]
-        L += [f"| {row['n']} | {row['wall_s']:.2f} s | {row['landings_per_s']:.2f} | {row['x_scalar']:.1f} |"
+              f"touchdown {eng['touchdown_mps']:g} m/s, ABLF, ideal actuator, the same run. Memory: tracemalloc's "
+              f"peak while the batch lands; each loader-built scenario holds another "
+              f"{eng['scenario_bytes'] / 1e3:.1f} kB:", "",
+              "| N | wall | landings/s | x scalar | batch peak | with N scenarios |", "|---|---|---|---|---|---|"]
+        L += [f"| {row['n']} | {row['wall_s']:.2f} s | {row['landings_per_s']:.2f} | {row['x_scalar']:.1f} | "
+              f"{row['batch_peak_bytes'] / 1e6:.1f} MB | "
+              f"{(row['batch_peak_bytes'] + row['n'] * eng['scenario_bytes']) / 1e6:.1f} MB |"
               for row in eng["one_process"]]
+        camp = eng.get("campaign")
+        if camp:
+            L += ["", f"Campaign `{camp['file'].rsplit('/', 1)[-1]}`: {camp['landings']} landings "
+                  f"({camp['simulated_s']:.0f} s simulated) in {camp['wall_s']:.1f} s on {camp['jobs']} processes, "
+                  f"{camp['landings_per_s']:.2f} landings/s. The scalar landing, over a random sample of "
+                  f"{camp['scalar_sample']} of the same variants one after another: "
+                  f"{camp['scalar_sample_wall_s']:.1f} s for {camp['scalar_sample_simulated_s']:.0f} s simulated "
+                  f"({camp['scalar_sample_landings_per_s']:.2f} landings/s in the sample); "
+                  f"per simulated second over the campaign's "
+                  f"{camp['scalar_landings_per_s']:.2f} landings/s. The engine: "
+                  f"**{camp['x_scalar']:.1f}x** the scalar landing."]
         L.append("")
     c = r.get("codec", {})
     if c:
@@ -284,7 +309,11 @@ def target_notes(res: dict, targets: list[dict]) -> list[str]:
         if t["met"] is not False:
             continue
         name = t["target"]
-        if name.startswith("plant"):
+        if name.startswith("engine campaign"):
+            notes.append(f"{name}: {_f(t['value'], 'x')}. Bound: numpy's fixed cost per call (30 calls a step) "
+                         "once a batch has shrunk to its long landings, and the landings that never stop, which "
+                         "run to plant.max_time_s on the scalar plants. Would move: a compiled step.")
+        elif name.startswith("plant"):
             notes.append(f"{name}: {_f(t['value'], 'us')}. Bound: the CPython interpreter (~35 bytecodes per "
                          "step in Plant.advance). Would move: a compiled step (numba/Cython) or PyPy.")
         elif name.startswith("in-process"):

@@ -3,24 +3,28 @@
 The same frame cycle as the in-process landing (abs_hil/rig/sim.py): at each frame instant the
 plant reports V and w, the controller (every controller.period_s, held between) turns them into a
 torque reference, the actuator reports its torque, and the plant integrates the frame at dt_s with
-that torque held. The integrator is plant_node/plant.py's Euler step, the same arithmetic in the
-same order on arrays; the controller calls `plant_node.dynamics` itself on arrays (its functions
-are plain arithmetic); slip, friction and the barrier have array forms. tests/test_engine.py holds
-the array forms to the scalar functions and the batch to the scalar landing. Each landing stops on
-its own: one that drops below the stop speed inside a frame is recorded at that very step and
-leaves the batch at the end of the frame, so the others go on without it.
+that torque held. The integrator is plant_node/plant.py's Euler step on its `EulerConstants`, the
+same arithmetic in the same order on arrays, so that a landing's numbers are the scalar landing's
+to the last bit; the controller calls `plant_node.dynamics` itself on arrays (its functions are
+plain arithmetic); slip, friction and the barrier have array forms. tests/test_engine.py holds
+the array forms to the scalar functions and the batch to the scalar landing.
+
+Each landing stops on its own: a landing whose speed ends a frame below the stop speed lands that
+frame again on its scalar plant, which stops it at the very step; it then leaves the batch, and
+the arrays shrink. Once fewer than SCALAR_BELOW landings are left, the scalar plants integrate them
+all (numpy's fixed cost per call is then the larger). `abs-hil bench --only engine` measures the
+throughput against the scalar landing.
 
 In the engine today: ABLF, PBM (and `off`), the ideal actuator with its optional lag, the paper's and
 Burckhardt's friction curves on one surface, the rig's supervision. Anything else is refused in one
-line naming the key. Measured (2026-12-16, this 2-core Xeon, one core, 30 m/s touchdowns): 13x the
-scalar landing's throughput at N = 1000, 2.3x at N = 100, 0.3x at N = 10.
+line naming the key.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -29,11 +33,15 @@ from abs_hil.config.scenario import Scenario
 from abs_hil.params import ScenarioError
 from plant_node import dynamics
 from plant_node.friction import BurckhardtFriction, PaperFriction, make_friction
-from plant_node.plant import step_constants
+from plant_node.plant import EulerConstants, Plant, euler_constants, make_plant
 from plant_node.states import Region, regions_of
 
 # Keys the engine takes per landing; every other key must be the same across the batch.
 SAME_ACROSS = ("plant.dt_s", "plant.frame_period_s", "controller.period_s")
+# Below this many landings left, the scalar plant's loop is cheaper than numpy's fixed cost per call
+# (30 calls a step at about 0.5 us each, against about 0.65 us a step for one scalar landing).
+SCALAR_BELOW = 24
+CHECK_FRAMES = 500      # how often land_batch asks whether to stop early (0.5 s of a landing)
 
 
 def supported(scn: Scenario) -> None:
@@ -115,6 +123,7 @@ def barrier_gain(z: np.ndarray, k_a: np.ndarray, k_b: np.ndarray) -> np.ndarray:
 @dataclass
 class BatchResult:
     """Per landing: what summary.json gives for an in-process landing."""
+    ended: np.ndarray           # landed to its end (False only in a batch stopped early)
     stopped: np.ndarray
     stop_time_s: np.ndarray
     stop_distance_m: np.ndarray
@@ -137,8 +146,13 @@ class BatchResult:
                 "k_c": float(self.k_c[i])}
 
 
-def land_batch(scenarios: Sequence[Scenario]) -> BatchResult:
-    """Land every scenario; the result's arrays are in the order given."""
+def land_batch(scenarios: Sequence[Scenario], scalar_below: int = SCALAR_BELOW,
+               on_end: Callable[[np.ndarray, "BatchResult"], None] | None = None,
+               should_stop: Callable[[], bool] | None = None) -> BatchResult:
+    """Land every scenario; the result's arrays are in the order given. A batch (what is left of
+    it) smaller than `scalar_below` is integrated by the landings' scalar plants. `on_end` gets the
+    indices of the landings that have just ended, and the result so far; `should_stop`, asked every
+    CHECK_FRAMES frames, ends the batch early (the result's `ended` says which landings are in it)."""
     if not scenarios:
         raise ScenarioError("campaign: no landings to run")
     for scn in scenarios:
@@ -187,16 +201,22 @@ def land_batch(scenarios: Sequence[Scenario]) -> BatchResult:
         # PBM's state (controller_node/pbm.py): estimated reference, bias, lead filter
         "pbm_ref": np.full(n, np.nan), "pbm_bias": np.zeros(n), "pbm_x": np.zeros(n), "pbm_y": np.zeros(n),
     }
+    b["sc"] = _euler_constants(b, dt)
     acc = Accumulator(n, true_lam, k_c_true)
+    scalar = ScalarPlants(scenarios)
 
     frame_k = 0
     while b["idx"].size:
+        if should_stop is not None and frame_k % CHECK_FRAMES == 0 and should_stop():
+            break
         v, w, t = b["v"], b["w"], b["t"]
         slip = slip_of(v, b["wh"].radius_m * w)          # the frame instant t_k: the plant's outputs
         ending = t >= b["t_max"]
         if ending.any():                                # not stopped by plant.max_time_s: the last row
             acc.row(b["idx"][ending], slip[ending], b["y"][ending], t[ending])
             acc.end(b["idx"][ending], t[ending], b["x"][ending], stopped=False)
+            if on_end is not None:
+                on_end(b["idx"][ending], acc.result())
             b = _compact(b, ~ending)
             if not b["idx"].size:
                 break
@@ -208,13 +228,15 @@ def land_batch(scenarios: Sequence[Scenario]) -> BatchResult:
         clipped = np.clip(np.where(b["ref"] > 0.0, b["ref"], 0.0), 0.0, b["act_max"])
         b["y"] = b["y"] + b["alpha"] * (clipped - b["y"])
         acc.row(b["idx"], slip, b["y"], t)
-        stopped, stop_t, stop_x, _ = _integrate(b, steps, dt, float(t[0]))
+        stopped, stop_t, stop_x, _ = _integrate(b, steps, dt, float(t[0]), scalar, scalar_below)
         frame_k += 1
         if stopped.any():                               # the stop instant closes each trace
             wh = b["wh"]
             acc.row(b["idx"][stopped], slip_of(b["v"][stopped], wh.radius_m[stopped] * b["w"][stopped]),
                     b["y"][stopped], stop_t[stopped])
             acc.end(b["idx"][stopped], stop_t[stopped], stop_x[stopped], stopped=True)
+            if on_end is not None:
+                on_end(b["idx"][stopped], acc.result())
             b = _compact(b, ~stopped)
     return acc.result()
 
@@ -233,6 +255,7 @@ class Accumulator:
         self.max_slip, self.max_err, self.err2, self.count = z(), z(), z(), z()
         self.regions = {"healthy": z(), "light": z(), "deep": z()}
         self.stopped = np.zeros(n, dtype=bool)
+        self.ended = np.zeros(n, dtype=bool)
         self.prev_t = np.full(n, np.nan)
         self.prev_region = np.zeros(n)
 
@@ -253,11 +276,12 @@ class Accumulator:
 
     def end(self, at: np.ndarray, time_s: np.ndarray, distance_m: np.ndarray, stopped: bool) -> None:
         self.stop_time_s[at], self.stop_distance_m[at], self.stopped[at] = time_s, distance_m, stopped
+        self.ended[at] = True
 
     def result(self) -> BatchResult:
         rmse = np.where(self.count > 0, np.sqrt(self.err2 / np.maximum(self.count, 1)), 0.0)
-        return BatchResult(self.stopped, self.stop_time_s, self.stop_distance_m, self.max_slip, self.max_err, rmse,
-                           self.regions, self.peak_torque_nm, self.true_lam, self.k_c)
+        return BatchResult(self.ended, self.stopped, self.stop_time_s, self.stop_distance_m, self.max_slip,
+                           self.max_err, rmse, self.regions, self.peak_torque_nm, self.true_lam, self.k_c)
 
 
 def _compact(b: dict[str, Any], keep: np.ndarray) -> dict[str, Any]:
@@ -273,46 +297,122 @@ def _compact(b: dict[str, Any], keep: np.ndarray) -> dict[str, Any]:
     return out
 
 
-def _integrate(b: dict[str, Any], steps: int, dt: float,
-               t0_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """t_k -> t_k+1 at dt with the actuator's torque held: plant_node/plant.py's Euler step, the
-    same arithmetic in the same order, on arrays (tests/test_engine.py holds it to dynamics.py).
-    A landing that drops below its stop speed is recorded at that step (its state then, and its
-    time and distance); it leaves the batch after the frame. Returns (stopped, the stopped ones' time
-    and distance, the batch's time at the end of the frame)."""
-    fr = b["plant_mu"]
-    m, n, half_rho, cxsx, cysy_b, cs, cs_hs, t0, kt, ht, mgb, ab, hc, r, inv_i, b_drag = step_constants(
-        b["ac"], b["ae"], b["wh"])
-    tb, v_stop = b["y"], b["v_stop"]
-    v, w, x = b["v"].copy(), b["w"].copy(), b["x"].copy()
-    stopped = np.zeros(v.size, dtype=bool)
-    stop_t, stop_x = np.zeros(v.size), np.zeros(v.size)
-    stop_v, stop_w = np.zeros(v.size), np.zeros(v.size)
-    t = t0_s
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):   # stopped rows run on, unused
+def _euler_constants(b: dict[str, Any], dt: float) -> EulerConstants:
+    """plant.py's constants of every landing in the batch, one array per field."""
+    k = euler_constants(b["ac"], b["ae"], b["wh"], dt)
+    shape = b["v"].shape
+    arrays = {f.name: np.broadcast_to(np.asarray(getattr(k, f.name), dtype=float), shape).copy()
+              for f in dataclasses.fields(k)}
+    return EulerConstants(**arrays)     # type: ignore[arg-type]  # arrays for its floats: the same arithmetic
+
+
+def _integrate(b: dict[str, Any], steps: int, dt: float, t0_s: float, scalar: "ScalarPlants",
+               scalar_below: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """t_k -> t_k+1 at dt with the actuator's torque held: plant_node/plant.py's Euler step.
+
+    On arrays, with every temporary preallocated and no test inside the frame: a landing whose V
+    ends the frame below its stop speed is landed again from the frame's start by its own scalar
+    `Plant`, which stops it at the very step, as `abs-hil sim` does. (V falls monotonically near the
+    stop speed: braking, drag and the tyre all act against it, and idle thrust is far below them at
+    0.1 m/s, so a landing cannot dip under the stop speed and climb back within one frame.) A batch
+    smaller than `scalar_below` goes to the scalar plants altogether: there numpy's fixed cost per
+    call exceeds the scalar loop's per landing. Returns (stopped, the stopped ones' time and
+    distance, the batch's time at the end of the frame)."""
+    v, w, x = b["v"], b["w"], b["x"]
+    n = v.size
+    stopped = np.zeros(n, dtype=bool)
+    stop_t, stop_x = np.zeros(n), np.zeros(n)
+    t_end = t0_s
+    for _ in range(steps):
+        t_end += dt         # the same float sum as the scalar plant's
+    redo = np.arange(n) if n < scalar_below else None
+    if redo is None:
+        start = v.copy(), w.copy(), x.copy()
+        _euler_frame(b["sc"], b["plant_mu"], v, w, x, b["y"], steps, dt)
+        redo = np.flatnonzero(v < b["v_stop"])
+    else:
+        start = v, w, x
+    for i in redo:
+        plant = scalar.at(int(b["idx"][i]))
+        s = plant.state
+        s.time_s, s.aircraft_speed_mps, s.wheel_speed_radps, s.distance_m = (
+            t0_s, float(start[0][i]), float(start[1][i]), float(start[2][i]))
+        stopped[i] = plant.advance(float(b["y"][i]), steps)
+        v[i], w[i], x[i] = s.aircraft_speed_mps, s.wheel_speed_radps, s.distance_m
+        stop_t[i], stop_x[i] = s.time_s, s.distance_m
+    b["t"] = np.full(n, t_end)
+    return stopped, stop_t, stop_x, t_end
+
+
+def _euler_frame(sc: EulerConstants, fr: "Friction", v: np.ndarray, w: np.ndarray, x: np.ndarray,
+                 torque_nm: np.ndarray, steps: int, dt: float) -> None:
+    """`steps` Euler steps of every landing in place, the torque held (the hot loop of a campaign)."""
+    mul, add, sub, div, mx, mn = np.multiply, np.add, np.subtract, np.divide, np.maximum, np.minimum
+    lam, a, c, mu, ml = (np.empty_like(v) for _ in range(5))
+    torque_term = torque_nm * sc.wheel_torque
+    r, ab, hc = sc.radius_m, sc.ab, sc.hc
+    l0, l1, l2, f0, f1, f2 = sc.load0, sc.load1, sc.load2, sc.force0, sc.force1, sc.force2
+    keep, wmu, dtm = sc.wheel_keep, sc.wheel_mu, sc.dt_per_m
+    paper, burck = fr.paper.all(), not fr.paper.any()
+    mu_b = mu if burck else np.empty_like(v)        # Burckhardt's mu, where not all rows have it
+    neg_c2 = -fr.c2
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for _ in range(steps):
-            lam = (v - r * w) / v
-            np.clip(lam, 0.0, 1.0, out=lam)
-            mu = fr.mu(lam)
-            q = half_rho * v * v
-            thrust = t0 + kt * v
-            chute = q * cs
-            load = (mgb - q * cysy_b + q * cs_hs - thrust * ht) / (ab + mu * hc)    # n*N_1, eq. (1)
-            dv = (thrust - q * cxsx - chute - mu * load) / m                       # eq. (4)
-            dw = (-b_drag * w + load / n * r * mu - tb) * inv_i                    # eq. (5)
-            x += v * dt
-            v += dv * dt
-            w += dw * dt
-            np.maximum(w, 0.0, out=w)          # the wheel cannot spin backwards: a locked wheel stays locked
-            t += dt
-            hit = v < v_stop
-            hit &= ~stopped
-            if hit.any():
-                stopped |= hit
-                stop_t[hit], stop_x[hit], stop_v[hit], stop_w[hit] = t, x[hit], v[hit], w[hit]
-    b["v"], b["w"], b["x"] = np.where(stopped, stop_v, v), np.where(stopped, stop_w, w), x
-    b["t"] = np.full(v.size, t)
-    return stopped, stop_t, stop_x, t
+            mul(r, w, out=lam)
+            sub(v, lam, out=lam)
+            div(lam, v, out=lam)
+            mx(lam, 0.0, out=lam)
+            mn(lam, 1.0, out=lam)                               # eq. (6)
+            if not burck:                                       # eq. (7)
+                mul(lam, lam, out=a)
+                add(a, fr.ls2, out=a)
+                mul(lam, fr.two_mu_ls, out=mu)
+                div(mu, a, out=mu)
+            if not paper:                                       # Burckhardt
+                mul(lam, neg_c2, out=a)
+                np.exp(a, out=a)
+                sub(1.0, a, out=a)
+                mul(a, fr.c1, out=a)
+                mul(lam, fr.c3, out=c)
+                sub(a, c, out=mu_b)
+                if not burck:
+                    np.copyto(mu, mu_b, where=~fr.paper)
+            mul(v, l2, out=a)
+            add(a, l1, out=a)
+            mul(a, v, out=a)
+            add(a, l0, out=a)
+            mul(mu, hc, out=c)
+            add(c, ab, out=c)
+            div(a, c, out=a)                                    # n*N_1, eq. (1)
+            mul(mu, a, out=ml)
+            mul(v, f2, out=c)
+            add(c, f1, out=c)
+            mul(c, v, out=c)
+            add(c, f0, out=c)
+            sub(c, ml, out=c)
+            mul(c, dtm, out=c)                                  # dt dV/dt, eq. (4)
+            mul(v, dt, out=a)
+            add(x, a, out=x)
+            add(v, c, out=v)
+            mul(w, keep, out=w)                                 # w + dt dw/dt, eq. (5)
+            mul(ml, wmu, out=a)
+            add(w, a, out=w)
+            sub(w, torque_term, out=w)
+            mx(w, 0.0, out=w)          # the wheel cannot spin backwards: a locked wheel stays locked
+
+
+class ScalarPlants:
+    """The scalar plant of each landing (plant_node/plant.py), made when first needed: it lands a
+    landing's last frame and a small batch's every frame."""
+
+    def __init__(self, scenarios: Sequence[Scenario]):
+        self.scenarios = scenarios
+        self.plants: dict[int, Plant] = {}
+
+    def at(self, i: int) -> Plant:
+        if i not in self.plants:
+            self.plants[i] = make_plant(self.scenarios[i])
+        return self.plants[i]
 
 
 def _take(section: Any, keep: np.ndarray) -> Any:

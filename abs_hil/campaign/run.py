@@ -5,19 +5,22 @@ ranking and the worst cases, and figures."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import logging
 import math
+import multiprocessing
+import signal
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from abs_hil.analysis.runfolder import write_json
 from abs_hil.analysis.stamp import stamp, stamp_line
-from abs_hil.campaign.engine import land_batch, supported
+from abs_hil.campaign.engine import BatchResult, land_batch, supported
 from abs_hil.campaign.spec import Campaign, draw, scenario_of
 from abs_hil.config.scenario import Scenario
 
@@ -28,32 +31,72 @@ RESULT_KEYS = ("stopped", "stop_time_s", "stop_distance_m", "max_slip_after_1s",
 DEEP_S = 0.2        # deep slip longer than this counts (the fault matrix's bound)
 
 
-def land_chunk(scenarios: Sequence[Scenario]) -> list[dict]:
-    """One process's share: summaries in the order given."""
-    batch = land_batch(scenarios)
-    return [batch.summary(i) for i in range(len(scenarios))]
+class Channel:
+    """What a chunk tells the campaign while it runs: the summaries of the landings that have
+    ended (so that progress shows and an interrupted campaign keeps them), and whether to stop.
+    Both are multiprocessing.Manager proxies, which pickle into the chunk's call; without a channel
+    (an executor elsewhere, a cluster's) a chunk's summaries come back when it is done."""
+
+    def __init__(self, queue: Any, stop: Any):
+        self.queue, self.stop = queue, stop
 
 
-def land_chunk_scalar(scenarios: Sequence[Scenario]) -> list[dict]:
+def land_chunk(scenarios: Sequence[Scenario], indices: Sequence[int],
+               channel: Channel | None = None) -> list[dict | None]:
+    """One process's share: summaries in the order given (None for a landing not ended, if the
+    campaign was stopped)."""
+    on_end = should_stop = None
+    if channel is not None:
+        queue, stop = channel.queue, channel.stop
+
+        def on_end(at: np.ndarray, batch: BatchResult) -> None:
+            queue.put([(indices[i], batch.summary(int(i))) for i in at])
+
+        should_stop = stop.is_set
+    batch = land_batch(scenarios, on_end=on_end, should_stop=should_stop)
+    return [batch.summary(i) if batch.ended[i] else None for i in range(len(scenarios))]
+
+
+def land_chunk_scalar(scenarios: Sequence[Scenario], indices: Sequence[int],
+                      channel: Channel | None = None) -> list[dict | None]:
     """The same share landed one after another by the scalar in-process landing (`abs-hil sim`'s):
     the reference the engine's throughput is measured against."""
     from abs_hil.analysis.summary import summarize
     from abs_hil.rig.sim import run_landing
-    out = []
-    for scn in scenarios:
+    out: list[dict | None] = []
+    for i, scn in zip(indices, scenarios):
+        if channel is not None and channel.stop.is_set():
+            out.append(None)
+            continue
         landing = run_landing(scn)
         out.append(summarize(landing.trace, scn, stopped=landing.stopped, source="sim"))
+        if channel is not None:
+            channel.queue.put([(i, out[-1])])
     return out
 
 
-def _chunks(n: int, jobs: int, size: int) -> list[range]:
-    count = max(jobs, math.ceil(n / size))
-    step = math.ceil(n / count)
-    return [range(i, min(n, i + step)) for i in range(0, n, step)]
+def _chunks(n: int, jobs: int, size: int) -> list[list[int]]:
+    """As few chunks as the processes and the largest batch allow (a batch's throughput grows with
+    its size), each a fixed random draw of the variants, so that each holds a like mix of laws (a
+    grid's points alternate) and of long and short landings, and the processes finish together."""
+    count = min(n, max(jobs, math.ceil(n / size)))
+    order = np.random.default_rng(0).permutation(n)
+    return [sorted(int(i) for i in order[j::count]) for j in range(count)]
 
 
-def run_campaign(c: Campaign, out_dir: Path, n: int | None = None, jobs: int = 2, chunk: int = 500,
-                 executor: Executor | None = None, scalar: bool = False) -> dict:
+def _ignore_signals() -> None:
+    """In a worker: SIGINT and SIGTERM are the campaign's to handle (it asks the chunks to stop)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+def run_campaign(c: Campaign, out_dir: Path, n: int | None = None, jobs: int = 2, chunk: int = 5000,
+                 executor: Executor | None = None, scalar: bool = False, figures: bool = True) -> dict:
+    """Land the campaign and write its run folder (the figures re-land the five worst in process,
+    for their traces). On SIGINT or SIGTERM the chunks stop at their next check, and what has
+    landed by then is written, marked `interrupted`."""
+    from abs_hil.rig.orchestrator import interrupted, stop_signals
+
     variants = draw(c, n)
     scenarios = [scenario_of(c, v) for v in variants]     # every variant checked before anything lands
     for scn in scenarios:
@@ -62,39 +105,83 @@ def run_campaign(c: Campaign, out_dir: Path, n: int | None = None, jobs: int = 2
     summaries: list[dict | None] = [None] * len(scenarios)
     parts = _chunks(len(scenarios), jobs, chunk)
     own = executor is None
-    ex = executor if executor is not None else ProcessPoolExecutor(max_workers=jobs)
-    try:
-        land = land_chunk_scalar if scalar else land_chunk
-        futures = {ex.submit(land, [scenarios[i] for i in part]): part for part in parts}
-        done = 0
-        for fut in as_completed(futures):
-            part = futures[fut]
-            for i, s in zip(part, fut.result()):
-                summaries[i] = s
-            done += len(part)
-            elapsed = time.monotonic() - t0
-            left = elapsed / done * (len(scenarios) - done)
-            log.info("campaign %s: %d/%d landings, %.0f s, about %.0f s left", c.name, done, len(scenarios),
-                     elapsed, left)
-    finally:
+    land = land_chunk_scalar if scalar else land_chunk
+    progress = Progress(c.name, len(scenarios), t0)
+    reason = None
+    with stop_signals() as caught, contextlib.ExitStack() as stack:
+        channel = None
         if own:
-            ex.shutdown()
+            manager = stack.enter_context(multiprocessing.Manager())
+            channel = Channel(manager.Queue(), manager.Event())
+            ex: Executor = stack.enter_context(ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_signals))
+        else:
+            ex = executor       # type: ignore[assignment]
+        futures = {ex.submit(land, [scenarios[i] for i in part], part, channel): part for part in parts}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=1.0, return_when=FIRST_COMPLETED)
+            if channel is not None:
+                while not channel.queue.empty():
+                    for i, s in channel.queue.get():
+                        summaries[i] = s
+            for fut in done:
+                for i, s in zip(futures[fut], fut.result()):
+                    summaries[i] = s if s is not None else summaries[i]
+            progress.show(sum(s is not None for s in summaries))
+            if caught and channel is None:      # another's executor: what has not started will not
+                for fut in pending:
+                    fut.cancel()
+                break
+            if caught and channel is not None and not channel.stop.is_set():
+                channel.stop.set()
+        if caught:
+            reason = interrupted(caught)[0]
     wall = time.monotonic() - t0
     rows = [{"landing": i, **v, **{k: s[k] for k in RESULT_KEYS},
              **{f"{r}_s": s["time_in_region_s"][r] for r in ("healthy", "light", "deep")}}
             for i, (v, s) in enumerate(zip(variants, summaries)) if s is not None]
     out_dir.mkdir(parents=True, exist_ok=True)
     _write_csv(out_dir / "landings.csv", rows)
+    if not rows:            # interrupted before any landing ended
+        result = {"campaign": c.name, "landings": 0, "stamp": stamp(), "wall_s": wall,
+                  "interrupted": f"{reason}: 0 of {len(scenarios)} landings"}
+        write_json(out_dir / "campaign.json", result)
+        (out_dir / "campaign.md").write_text(f"# Campaign {c.name}: interrupted ({reason}) before any landing ended\n")
+        return result
     result = _statistics(c, rows, wall, jobs)
     result["engine"] = "scalar" if scalar else "vectorised"
+    if reason is not None:
+        result["interrupted"] = f"{reason}: {len(rows)} of {len(scenarios)} landings"
     write_json(out_dir / "campaign.json", result)
     (out_dir / "campaign.md").write_text(_markdown(result))
+    if reason is not None or not figures:
+        return result
     try:
         result["figures"] = _figures(c, rows, result, out_dir / "figures")
         write_json(out_dir / "campaign.json", result)
     except ImportError:          # matplotlib is optional for the numbers
         pass
     return result
+
+
+class Progress:
+    """A progress bar with the time left, in the log, at most every few seconds."""
+
+    def __init__(self, name: str, total: int, t0: float, every_s: float = 5.0):
+        self.name, self.total, self.t0, self.every_s = name, total, t0, every_s
+        self.last_s, self.last_done = -math.inf, -1
+
+    def show(self, done: int) -> None:
+        now = time.monotonic()
+        if done == self.last_done or (now - self.last_s < self.every_s and done < self.total):
+            return
+        self.last_s, self.last_done = now, done
+        elapsed = now - self.t0
+        bar = "#" * round(20 * done / self.total)
+        # the first landings to end are the short ones: no estimate until a twentieth have
+        left = (f"about {elapsed / done * (self.total - done):.0f} s left" if done >= self.total / 20
+                else "time left not known yet")
+        log.info("campaign %s: [%-20s] %d/%d landings, %.0f s, %s", self.name, bar, done, self.total, elapsed, left)
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -160,7 +247,8 @@ def _markdown(r: dict) -> str:
     lines = [f"# Campaign {r['campaign']}: {r['landings']} landings (base {r['base']}, seed {r['seed']})", "",
              stamp_line(r["stamp"]), "",
              f"{r['landings']} landings in {r['wall_s']:.1f} s on {r['jobs']} processes "
-             f"({r['landings_per_s']:.1f} landings/s); stopped: {r['stopped_share'] * 100:.1f} %.", "",
+             f"({r['landings_per_s']:.1f} landings/s); stopped: {r['stopped_share'] * 100:.1f} %."
+             + (f" **Interrupted ({r['interrupted']}).**" if r.get("interrupted") else ""), "",
              "| law | landings stopped | stop distance p5 / p50 / p95 / max [m] | stop time p5 / p50 / p95 / max [s] "
              f"| deep slip: any / over {DEEP_S} s |", "|---|---|---|---|---|"]
     for law, x in r["laws"].items():

@@ -43,6 +43,9 @@ def _do(args: argparse.Namespace) -> int:
     result = run_campaign(c, Path(out), args.n, args.jobs, scalar=args.scalar, executor=executor)
     print((Path(out) / "campaign.md").read_text(), end="")
     print(f"[{Path(out) / 'campaign.md'}]")
+    if "interrupted" in result:
+        print(f"abs-hil: error: {result['interrupted']} landed; the run folder holds them", file=sys.stderr)
+        return 130 if "SIGINT" in result["interrupted"] else 143
     if not args.replay:
         return 0
     from abs_hil.campaign.replay import replay
