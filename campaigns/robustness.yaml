@@ -1,6 +1,6 @@
-# ABLF and PBM over touchdown speed, mass, runway friction and model mismatch: 1,000 variants,
-# each landed with both laws in the vectorised engine (ideal actuator: the engine does not model
-# the BLDC yet).
+# ABLF and PBM over touchdown speed, mass, runway friction, model mismatch, wheel-speed noise and
+# latency: 1,000 variants, each landed with both laws in the vectorised engine (ideal actuator:
+# the engine does not model the BLDC).
 #   abs-hil campaign campaigns/robustness.yaml
 name: robustness
 base: paper
@@ -20,3 +20,8 @@ vary:
   # model mismatch: the controller's own curve, off the runway's by up to 15 %
   controller.model.tire.mu_star: {relative: [tire.mu_star, 0.85, 1.15]}
   controller.model.tire.lambda_star: {relative: [tire.lambda_star, 0.85, 1.15]}
+  # the controller's sensors: wheel-speed noise (its own stream per draw, the same for both laws)
+  # and 0-3 control periods of latency
+  controller.sensors.wheel_speed_noise_sd_radps: {uniform: [0.0, 0.3]}
+  controller.sensors.noise_seed: {draw: 0}
+  controller.sensors.latency_periods: {choice: [0, 1, 2, 3]}

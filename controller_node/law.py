@@ -28,6 +28,7 @@ from abs_hil.params import ScenarioError
 from .ablf import AblfController, ControlOutput
 from .modes import Mode, Status
 from .params import BUILT_IN_LAWS, ControllerModel, ControllerParams
+from .sensors import Sensed
 from .supervisor import Supervisor
 
 
@@ -119,8 +120,13 @@ def make_law(params: ControllerParams, stop_speed_mps: float, period_s: float):
     return make_external_law(params, stop_speed_mps, period_s)
 
 
-def make_controller(params: ControllerParams, stop_speed_mps: float, period_s: float) -> Supervisor:
-    """The law wrapped in its supervision (fail-safe, locked wheel, dropout): step(V, w, timed_out)."""
+def make_controller(params: ControllerParams, stop_speed_mps: float, period_s: float) -> Supervisor | Sensed:
+    """The law wrapped in its supervision (fail-safe, locked wheel, dropout): step(V, w, timed_out);
+    with noise or latency (controller.sensors), as the sensors and the latency present it."""
     mode = {"ablf": Mode.ABLF, "pbm": Mode.PBM, "off": Mode.OFF}.get(params.type, Mode.EXTERNAL)
-    return Supervisor(make_law(params, stop_speed_mps, period_s), params.failsafe,
-                      params.model.wheel.radius_m, mode)
+    supervised = Supervisor(make_law(params, stop_speed_mps, period_s), params.failsafe,
+                            params.model.wheel.radius_m, mode)
+    s = params.sensors
+    if s.wheel_speed_noise_sd_radps == 0.0 and s.latency_periods == 0:
+        return supervised
+    return Sensed(supervised, s, mode)

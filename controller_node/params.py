@@ -62,6 +62,16 @@ class FailsafeParams:
 
 
 @dataclass(frozen=True)
+class SensorParams:
+    """What the controller measures and when its command acts (controller_node/sensors.py)."""
+    wheel_speed_noise_sd_radps: float = param(0.0, ge=0, doc="noise on every wheel-speed sample, standard "
+                                              "deviation (approximately Gaussian, bounded at 3.46 sd)")
+    noise_seed: int = param(0, ge=0, doc="the noise's stream: the same seed, the same noise")
+    latency_periods: int = param(0, ge=0, le=100, doc="the torque reference acts this many control periods "
+                                 "after the sample it answers (none before the first one)")
+
+
+@dataclass(frozen=True)
 class ControllerModel:
     """The controller's own copy of the plant model (defaults: the scenario's plant values)."""
     aircraft: AircraftParams = param(default_factory=AircraftParams)
@@ -90,6 +100,7 @@ class ControllerParams:
     model: ControllerModel = param(default_factory=ControllerModel,
                                    doc="overrides of the plant model seen by the controller")
     failsafe: FailsafeParams = param(default_factory=FailsafeParams)
+    sensors: SensorParams = param(default_factory=SensorParams)
 
     def check(self, path: str) -> None:
         if self.type not in BUILT_IN_LAWS:

@@ -327,3 +327,15 @@ def test_table_crc_equals_crccheck_for_every_id_and_random_payloads():
         payload = bytearray(rng.randrange(256) for _ in range(rng.randrange(64)))
         expected = _bitwise_crc8_sae_j1850(bytes([frame_id & 0xFF, frame_id >> 8]) + payload)
         assert crc_of(frame_id, payload) == _crc_of_crccheck(frame_id, payload) == expected
+
+
+def test_the_engine_benchs_variants_are_the_loaders():
+    """The bench builds its N variants without the loader (7 ms each); they must be what
+    `--set aircraft.mass_kg=...` gives, the controller's model copy included."""
+    from abs_hil.bench.engine import bench_variant
+    from abs_hil.config.scenario import load_scenario
+    sets = ["actuator.model=ideal", "initial.aircraft_speed_mps=30", "initial.wheel_ground_speed_mps=30"]
+    base = load_scenario(None, sets)
+    assert bench_variant(base, 13500.0) == load_scenario(None, sets + ["aircraft.mass_kg=13500.0"])
+    assert bench_variant(base, 13500.0, 0.01) == load_scenario(None, sets + ["aircraft.mass_kg=13500.0",
+                                                                              "plant.max_time_s=0.01"])

@@ -57,6 +57,11 @@ def _variant(rng: random.Random) -> list[str]:
         sets += ["controller.model.tire.model=paper", "controller.model.tire.surface=dry_asphalt",
                  "controller.model.tire.mu_scale=1.0", f"controller.model.tire.mu_star={rng.uniform(0.4, 0.8)}",
                  f"controller.model.tire.lambda_star={rng.uniform(0.12, 0.28)}"]
+    if rng.random() < 0.4:      # the controller's sensors: wheel-speed noise, latency
+        sets += [f"controller.sensors.wheel_speed_noise_sd_radps={rng.uniform(0.02, 0.3)}",
+                 f"controller.sensors.noise_seed={rng.randrange(1000)}"]
+    if rng.random() < 0.4:
+        sets += [f"controller.sensors.latency_periods={rng.randint(1, 3)}"]
     law = rng.random()
     if law < 0.1:
         sets += ["controller.type=off", "plant.max_time_s=2"]
@@ -68,7 +73,8 @@ def _variant(rng: random.Random) -> list[str]:
 
 @pytest.mark.slow
 def test_twenty_random_variants_equal_the_scalar_landing():
-    """Both laws, both curves, lags, model mismatch, the supervisor; 24 variants (seed 12)."""
+    """Both laws, both curves, lags, model mismatch, sensor noise and latency, the supervisor; 24
+    variants (seed 12)."""
     rng = random.Random(12)
     scenarios = [load_scenario(None, _variant(rng)) for _ in range(24)]
     assert {s.controller.type for s in scenarios} == {"ablf", "pbm", "off"}

@@ -46,12 +46,22 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     assert log.frames["CONTROLLER_TorqueRef"] == cycles == log.frames["ACTUATOR_Feedback"]
 
 
-def test_lockstep_equals_sim_with_the_dbc_encoding_exactly(tmp_path):
+SENSORS = ("controller.sensors.wheel_speed_noise_sd_radps=0.2", "controller.sensors.noise_seed=4",
+           "controller.sensors.latency_periods=2")
+
+
+@pytest.mark.parametrize("extra", [(), SENSORS], ids=["exact", "noise-and-latency"])
+def test_lockstep_equals_sim_with_the_dbc_encoding_exactly(tmp_path, extra):
     """Lock-step is deterministic: its one difference from `sim` is that every value crossing the
     bus is DBC-encoded (1e-4 m/s, 1e-3 rad/s, 0.5 N*m). With that encoding, `sim` lands the same
-    landing to the last bit: the plant node's own stop time and distance equal it exactly."""
-    scn, codec, results = land_on_virtual_bus(tmp_path / "bus.log", "abs-hil-exact")
+    landing to the last bit: the plant node's own stop time and distance equal it exactly. So
+    does a landing with wheel-speed noise and latency: the controller node draws the same noise."""
+    scn, codec, results = land_on_virtual_bus(tmp_path / "bus.log", f"abs-hil-exact-{len(extra)}", extra)
     landing = run_landing(scn, codec=codec)
+    if extra:       # the sensors do change the landing
+        clean = run_landing(load_scenario(None, ["initial.aircraft_speed_mps=8", "initial.wheel_ground_speed_mps=8"]),
+                            codec=codec)
+        assert clean.trace["distance_m"][-1] != landing.trace["distance_m"][-1]
     assert results["plant"]["exit_reason"] == "stopped" and landing.stopped
     assert results["plant"]["sim_time_s"] == landing.trace["time_s"][-1]
     assert results["plant"]["stop_distance_m"] == landing.trace["distance_m"][-1]

@@ -20,6 +20,7 @@ import tempfile
 import time
 import tracemalloc
 from pathlib import Path
+from typing import Any
 
 from abs_hil.bench.config import BenchConfig
 
@@ -39,9 +40,9 @@ def _one_process(cfg: BenchConfig) -> dict:
                                 f"initial.wheel_ground_speed_mps={v}"])
 
     def variants(n: int, max_time_s: float | None = None) -> list:
-        plant = base.plant if max_time_s is None else dataclasses.replace(base.plant, max_time_s=max_time_s)
-        return [dataclasses.replace(base, plant=plant, aircraft=dataclasses.replace(
-            base.aircraft, mass_kg=12000 + 6000 * i / max(n - 1, 1))) for i in range(n)]
+        """As `--set aircraft.mass_kg=...` makes them (the controller's model copy follows the plant),
+        without the loader's 7 ms a scenario (tests/test_bench.py holds the two equal)."""
+        return [bench_variant(base, 12000 + 6000 * i / max(n - 1, 1), max_time_s) for i in range(n)]
 
     scalar = variants(cfg.engine_scalar_landings)
     t0 = time.perf_counter()
@@ -64,6 +65,14 @@ def _one_process(cfg: BenchConfig) -> dict:
     tracemalloc.stop()
     return {"touchdown_mps": v, "scalar_landings_per_s": scalar_per_s, "scalar_landings": len(scalar),
             "one_process": rows, "scenario_bytes": per_scenario}
+
+
+def bench_variant(base: Any, mass_kg: float, max_time_s: float | None = None) -> Any:
+    aircraft = dataclasses.replace(base.aircraft, mass_kg=mass_kg)
+    model = dataclasses.replace(base.controller.model, aircraft=aircraft)
+    plant = base.plant if max_time_s is None else dataclasses.replace(base.plant, max_time_s=max_time_s)
+    return dataclasses.replace(base, aircraft=aircraft, plant=plant,
+                               controller=dataclasses.replace(base.controller, model=model))
 
 
 def _batch_peak_bytes(land_batch, scenarios: list) -> int:

@@ -31,6 +31,7 @@ import numpy as np
 from abs_hil.analysis.summary import SETTLE_S
 from abs_hil.config.scenario import Scenario
 from abs_hil.params import ScenarioError
+from controller_node.sensors import unit_noise_array
 from plant_node import dynamics
 from plant_node.friction import BurckhardtFriction, PaperFriction, make_friction
 from plant_node.plant import EulerConstants, Plant, euler_constants, make_plant
@@ -41,6 +42,7 @@ SAME_ACROSS = ("plant.dt_s", "plant.frame_period_s", "controller.period_s")
 # Below this many landings left, the scalar plant's loop is cheaper than numpy's fixed cost per call
 # (30 calls a step at about 0.5 us each, against about 0.65 us a step for one scalar landing).
 SCALAR_BELOW = 24
+LAW_ORDER = {"ablf": 0, "pbm": 1}
 CHECK_FRAMES = 500      # how often land_batch asks whether to stop early (0.5 s of a landing)
 
 
@@ -167,28 +169,35 @@ def land_batch(scenarios: Sequence[Scenario], scalar_below: int = SCALAR_BELOW,
     dt, frame = base.plant.dt_s, base.plant.frame_period_s
     steps = base.plant.steps_per_frame
     control_every = round(base.controller.period_s / frame)
-    col = lambda get: np.asarray([float(get(s)) for s in scenarios])  # noqa: E731
+    # ABLF's landings first, then PBM's, then the rest: each law computes on its own slice
+    order = sorted(range(n), key=lambda i: LAW_ORDER.get(scenarios[i].controller.type, len(LAW_ORDER)))
+    ordered = [scenarios[i] for i in order]
+    col = lambda get: np.asarray([float(get(s)) for s in ordered])  # noqa: E731
     lag = col(lambda s: s.actuator.ideal_lag_s)
-    true_lam = np.asarray([s.tire.optimal_slip for s in scenarios])
-    k_b_all = col(lambda s: s.controller.ablf.k_b)
-    k_c_true = true_lam + k_b_all
+    true_lam = np.asarray([s.tire.optimal_slip for s in scenarios])        # in the order given
+    k_c_true = true_lam + np.asarray([s.controller.ablf.k_b for s in scenarios])
     # Everything a landing in the batch carries, as arrays (or sections of arrays): compacted together.
     b: dict[str, Any] = {
-        "idx": np.arange(n),            # where each landing's results go
-        "ac": _stack([s.aircraft for s in scenarios]), "ae": _stack([s.aero for s in scenarios]),
-        "wh": _stack([s.wheel for s in scenarios]),
-        "m_ac": _stack([s.controller.model.aircraft for s in scenarios]),
-        "m_ae": _stack([s.controller.model.aero for s in scenarios]),
-        "m_wh": _stack([s.controller.model.wheel for s in scenarios]),
-        "plant_mu": Friction.of([s.tire for s in scenarios]),
-        "model_mu": Friction.of([s.controller.model.tire for s in scenarios]),
+        "idx": np.asarray(order),       # where each landing's results go
+        "ac": _stack([s.aircraft for s in ordered]), "ae": _stack([s.aero for s in ordered]),
+        "wh": _stack([s.wheel for s in ordered]),
+        "m_ac": _stack([s.controller.model.aircraft for s in ordered]),
+        "m_ae": _stack([s.controller.model.aero for s in ordered]),
+        "m_wh": _stack([s.controller.model.wheel for s in ordered]),
+        "plant_mu": Friction.of([s.tire for s in ordered]),
+        "model_mu": Friction.of([s.controller.model.tire for s in ordered]),
         "v_stop": col(lambda s: s.plant.stop_speed_mps), "t_max": col(lambda s: s.plant.max_time_s),
-        "ablf_on": np.asarray([s.controller.type == "ablf" for s in scenarios]),
-        "k": col(lambda s: s.controller.ablf.k_per_s), "k_a": col(lambda s: s.controller.ablf.k_a), "k_b": k_b_all,
+        "ablf_on": np.asarray([s.controller.type == "ablf" for s in ordered]),
+        "k": col(lambda s: s.controller.ablf.k_per_s), "k_a": col(lambda s: s.controller.ablf.k_a),
+        "k_b": col(lambda s: s.controller.ablf.k_b),
         "torque_max": col(lambda s: s.controller.torque_max_nm), "act_max": col(lambda s: s.actuator.torque_max_nm),
         "alpha": np.where(lag == 0.0, 1.0, -np.expm1(-frame / np.where(lag == 0.0, 1.0, lag))),
-        "lam_star": np.asarray([s.controller.model.tire.optimal_slip for s in scenarios]),   # the law's target
-        **_pbm_params(scenarios, base.controller.period_s),
+        "lam_star": np.asarray([s.controller.model.tire.optimal_slip for s in ordered]),   # the law's target
+        # the sensors (controller_node/sensors.py): wheel-speed noise, and the latency as a ring of references
+        "noise_sd": col(lambda s: s.controller.sensors.wheel_speed_noise_sd_radps),
+        "noise_seed": np.asarray([s.controller.sensors.noise_seed for s in ordered], dtype=np.int64),
+        "latency": np.asarray([s.controller.sensors.latency_periods for s in ordered], dtype=np.int64),
+        **_pbm_params(ordered, base.controller.period_s),
         **{f"fs_{a}": col(lambda s, a=a: getattr(s.controller.failsafe, a)) for a in FAILSAFE_KEYS},
         # state
         "v": col(lambda s: s.initial.aircraft_speed_mps),
@@ -202,6 +211,9 @@ def land_batch(scenarios: Sequence[Scenario], scalar_below: int = SCALAR_BELOW,
         "pbm_ref": np.full(n, np.nan), "pbm_bias": np.zeros(n), "pbm_x": np.zeros(n), "pbm_y": np.zeros(n),
     }
     b["sc"] = _euler_constants(b, dt)
+    depth = int(b["latency"].max()) + 1
+    b["sent"] = np.zeros((n, depth))    # the references of the last `depth` samples
+    noisy, late = bool((b["noise_sd"] > 0.0).any()), depth > 1
     acc = Accumulator(n, true_lam, k_c_true)
     scalar = ScalarPlants(scenarios)
 
@@ -223,7 +235,12 @@ def land_batch(scenarios: Sequence[Scenario], scalar_below: int = SCALAR_BELOW,
             v, w, t = b["v"], b["w"], b["t"]
             slip = slip[~ending]
         if frame_k % control_every == 0:
-            b["ref"] = _control(b)
+            sample = frame_k // control_every
+            u = _control(b, sample if noisy else None)
+            if late:                    # sample k's reference acts at sample k + latency (0 before)
+                b["sent"][:, sample % depth] = u
+                u = b["sent"][np.arange(u.size), (sample - b["latency"]) % depth]
+            b["ref"] = u
             b["last_v"] = v.copy()
         clipped = np.clip(np.where(b["ref"] > 0.0, b["ref"], 0.0), 0.0, b["act_max"])
         b["y"] = b["y"] + b["alpha"] * (clipped - b["y"])
@@ -346,8 +363,10 @@ def _integrate(b: dict[str, Any], steps: int, dt: float, t0_s: float, scalar: "S
 
 def _euler_frame(sc: EulerConstants, fr: "Friction", v: np.ndarray, w: np.ndarray, x: np.ndarray,
                  torque_nm: np.ndarray, steps: int, dt: float) -> None:
-    """`steps` Euler steps of every landing in place, the torque held (the hot loop of a campaign)."""
-    mul, add, sub, div, mx, mn = np.multiply, np.add, np.subtract, np.divide, np.maximum, np.minimum
+    """`steps` Euler steps of every landing in place, the torque held (the hot loop of a campaign):
+    29 ufunc calls a step on the paper's curve, each into a preallocated array (out given by position,
+    which numpy parses faster than the keyword; np.maximum takes it only as the keyword)."""
+    mul, add, sub, div, mx = np.multiply, np.add, np.subtract, np.divide, np.maximum
     lam, a, c, mu, ml = (np.empty_like(v) for _ in range(5))
     torque_term = torque_nm * sc.wheel_torque
     r, ab, hc = sc.radius_m, sc.ab, sc.hc
@@ -358,46 +377,45 @@ def _euler_frame(sc: EulerConstants, fr: "Friction", v: np.ndarray, w: np.ndarra
     neg_c2 = -fr.c2
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for _ in range(steps):
-            mul(r, w, out=lam)
-            sub(v, lam, out=lam)
-            div(lam, v, out=lam)
-            mx(lam, 0.0, out=lam)
-            mn(lam, 1.0, out=lam)                               # eq. (6)
+            mul(r, w, lam)
+            sub(v, lam, lam)
+            div(lam, v, lam)
+            mx(lam, 0.0, out=lam)     # eq. (6); lambda <= 1 already, as w >= 0 (plant.py's clamp never acts)
             if not burck:                                       # eq. (7)
-                mul(lam, lam, out=a)
-                add(a, fr.ls2, out=a)
-                mul(lam, fr.two_mu_ls, out=mu)
-                div(mu, a, out=mu)
+                mul(lam, lam, a)
+                add(a, fr.ls2, a)
+                mul(lam, fr.two_mu_ls, mu)
+                div(mu, a, mu)
             if not paper:                                       # Burckhardt
-                mul(lam, neg_c2, out=a)
-                np.exp(a, out=a)
-                sub(1.0, a, out=a)
-                mul(a, fr.c1, out=a)
-                mul(lam, fr.c3, out=c)
-                sub(a, c, out=mu_b)
+                mul(lam, neg_c2, a)
+                np.exp(a, a)
+                sub(1.0, a, a)
+                mul(a, fr.c1, a)
+                mul(lam, fr.c3, c)
+                sub(a, c, mu_b)
                 if not burck:
                     np.copyto(mu, mu_b, where=~fr.paper)
-            mul(v, l2, out=a)
-            add(a, l1, out=a)
-            mul(a, v, out=a)
-            add(a, l0, out=a)
-            mul(mu, hc, out=c)
-            add(c, ab, out=c)
-            div(a, c, out=a)                                    # n*N_1, eq. (1)
-            mul(mu, a, out=ml)
-            mul(v, f2, out=c)
-            add(c, f1, out=c)
-            mul(c, v, out=c)
-            add(c, f0, out=c)
-            sub(c, ml, out=c)
-            mul(c, dtm, out=c)                                  # dt dV/dt, eq. (4)
-            mul(v, dt, out=a)
-            add(x, a, out=x)
-            add(v, c, out=v)
-            mul(w, keep, out=w)                                 # w + dt dw/dt, eq. (5)
-            mul(ml, wmu, out=a)
-            add(w, a, out=w)
-            sub(w, torque_term, out=w)
+            mul(v, l2, a)
+            add(a, l1, a)
+            mul(a, v, a)
+            add(a, l0, a)
+            mul(mu, hc, c)
+            add(c, ab, c)
+            div(a, c, a)                                    # n*N_1, eq. (1)
+            mul(mu, a, ml)
+            mul(v, f2, c)
+            add(c, f1, c)
+            mul(c, v, c)
+            add(c, f0, c)
+            sub(c, ml, c)
+            mul(c, dtm, c)                                  # dt dV/dt, eq. (4)
+            mul(v, dt, a)
+            add(x, a, x)
+            add(v, c, v)
+            mul(w, keep, w)                                 # w + dt dw/dt, eq. (5)
+            mul(ml, wmu, a)
+            add(w, a, w)
+            sub(w, torque_term, w)
             mx(w, 0.0, out=w)          # the wheel cannot spin backwards: a locked wheel stays locked
 
 
@@ -415,7 +433,7 @@ class ScalarPlants:
         return self.plants[i]
 
 
-def _take(section: Any, keep: np.ndarray) -> Any:
+def _take(section: Any, keep: np.ndarray | slice) -> Any:
     values = {f.name: getattr(section, f.name)[keep] for f in dataclasses.fields(section)
               if isinstance(getattr(section, f.name), np.ndarray)}
     return dataclasses.replace(section, **values)
@@ -439,31 +457,36 @@ def _pbm_params(scenarios: Sequence[Scenario], period_s: float) -> dict[str, np.
             "pbm_a1": (2.0 * pole - period_s) / den}
 
 
-def _pbm(b: dict[str, Any], stepped: np.ndarray, ground: np.ndarray) -> np.ndarray:
-    """One sample of PBM (controller_node/pbm.py) on arrays; its state moves only where `stepped`."""
-    v = b["v"]
-    est = np.where(np.isnan(b["pbm_ref"]), ground, np.maximum(ground, b["pbm_ref"] - b["pbm_max_drop"]))
-    ref = np.where(b["pbm_measured"], v, est)
-    e = ref - ground - b["pbm_v_set"]
-    bias = np.where(e > 0.0, b["pbm_bias"] + b["pbm_rise"] * e, b["pbm_bias"] - b["pbm_bleed"])
-    bias = np.clip(bias, 0.0, b["pbm_metered"])
-    over = e - b["pbm_ex"]
-    x = bias + b["pbm_kp"] * e + np.where(over > 0.0, b["pbm_kx"] * over, 0.0)
-    y = b["pbm_b0"] * x + b["pbm_b1"] * b["pbm_x"] + b["pbm_a1"] * b["pbm_y"]
-    u = np.clip(b["pbm_metered"] - np.maximum(y, 0.0), 0.0, b["torque_max"])
-    b["pbm_ref"] = np.where(stepped & ~b["pbm_measured"], est, b["pbm_ref"])
-    b["pbm_bias"] = np.where(stepped, bias, b["pbm_bias"])
-    b["pbm_x"] = np.where(stepped, x, b["pbm_x"])
-    b["pbm_y"] = np.where(stepped, y, b["pbm_y"])
+PBM_STATE = ("pbm_ref", "pbm_bias", "pbm_x", "pbm_y")
+
+
+def _pbm(b: dict[str, Any], v: np.ndarray, ground: np.ndarray, stepped: np.ndarray, rows: slice) -> np.ndarray:
+    """One sample of PBM (controller_node/pbm.py) on the arrays of its `rows`; its state moves only
+    where `stepped`."""
+    p = {k: b[k][rows] for k in b if k.startswith("pbm_")}
+    est = np.where(np.isnan(p["pbm_ref"]), ground, np.maximum(ground, p["pbm_ref"] - p["pbm_max_drop"]))
+    ref = np.where(p["pbm_measured"], v, est)
+    e = ref - ground - p["pbm_v_set"]
+    bias = np.where(e > 0.0, p["pbm_bias"] + p["pbm_rise"] * e, p["pbm_bias"] - p["pbm_bleed"])
+    bias = np.clip(bias, 0.0, p["pbm_metered"])
+    over = e - p["pbm_ex"]
+    x = bias + p["pbm_kp"] * e + np.where(over > 0.0, p["pbm_kx"] * over, 0.0)
+    y = p["pbm_b0"] * x + p["pbm_b1"] * p["pbm_x"] + p["pbm_a1"] * p["pbm_y"]
+    u = np.clip(p["pbm_metered"] - np.maximum(y, 0.0), 0.0, b["torque_max"][rows])
+    for key, new in zip(PBM_STATE, (np.where(stepped & ~p["pbm_measured"], est, p["pbm_ref"]), bias, x, y)):
+        b[key][rows] = np.where(stepped, new, p[key]) if key != "pbm_ref" else new
     return u
 
 
-def _control(b: dict[str, Any]) -> np.ndarray:
-    """One control sample of every landing: the supervisor around ABLF (controller_node/supervisor.py
-    and ablf.py) on arrays; the supervisor's `failsafe` and `good` change in `b`."""
+def _control(b: dict[str, Any], sample: int | None) -> np.ndarray:
+    """One control sample of every landing: the supervisor (controller_node/supervisor.py) on
+    arrays, around ABLF (ablf.py) on the ABLF landings' rows and PBM (pbm.py) on PBM's (the batch
+    is ordered by law); the supervisor's `failsafe` and `good` change in `b`. With `sample`, the
+    wheel speed is measured with its noise (controller_node/sensors.py)."""
     v, w, last_v = b["v"], b["w"], b["last_v"]
-    ac, ae, wh, model_mu = b["m_ac"], b["m_ae"], b["m_wh"], b["model_mu"]
-    r = wh.radius_m
+    if sample is not None:
+        w = w + b["noise_sd"] * unit_noise_array(b["noise_seed"], sample)
+    r = b["m_wh"].radius_m
     bad = r * w > v + b["fs_wheel_overspeed_mps"]
     bad |= ~np.isnan(last_v) & (np.abs(v - last_v) > b["fs_max_speed_step_mps"])
     # implausible data: FAILSAFE; after it, a run of good samples before the law comes back
@@ -473,11 +496,27 @@ def _control(b: dict[str, Any]) -> np.ndarray:
     law = ~failsafe & (v >= b["fs_low_speed_dropout_mps"])
     law &= ~((v > b["fs_locked_wheel_min_speed_mps"]) & (r * w < (1.0 - b["fs_locked_wheel_slip"]) * v))
     law &= v >= b["v_stop"]
-    pbm = law & b["pbm_on"]
-    law &= b["ablf_on"]
+    out = np.where(failsafe, b["fs_failsafe_torque_nm"], 0.0)
+    n_ablf = int(np.count_nonzero(b["ablf_on"]))
+    n_pbm = int(np.count_nonzero(b["pbm_on"]))
+    if n_ablf:
+        rows = slice(0, n_ablf)
+        out[rows] = np.where(law[rows], _ablf(b, v[rows], w[rows], rows), out[rows])
+    if n_pbm:
+        rows = slice(n_ablf, n_ablf + n_pbm)
+        vp, ground = v[rows], r[rows] * w[rows]
+        out[rows] = np.where(law[rows], _pbm(b, vp, ground, law[rows], rows), out[rows])
+    return out
+
+
+def _ablf(b: dict[str, Any], v: Any, w: Any, rows: slice) -> np.ndarray:
+    """Law (27) on the arrays of its `rows` (controller_node/ablf.py); v and w are arrays, through
+    `plant_node.dynamics`' functions typed for floats."""
+    ac, ae, wh, model_mu = (_take(b[k], rows) for k in ("m_ac", "m_ae", "m_wh", "model_mu"))
+    r = wh.radius_m
     with np.errstate(divide="ignore", invalid="ignore"):      # V = 0 only where the law is off
         slip = slip_of(v, r * w)
-        z = slip - b["lam_star"]
+        z = slip - b["lam_star"][rows]
         mu = model_mu.mu(slip)
         forces = dynamics.aero_forces(ae, v)
         load = dynamics.main_gear_load_n(ac, forces, mu)
@@ -485,10 +524,6 @@ def _control(b: dict[str, Any]) -> np.ndarray:
         wheel_torque = -wh.viscous_drag_nms_per_rad * w + load / ac.main_wheel_count * r * mu
         g = r / (v * wh.inertia_kgm2)                          # g(x), eq. (10)
         f = (1.0 - slip) / v * dv - g * wheel_torque            # f(x), eq. (10)
-        u = (-f - b["k"] * z * barrier_gain(z, b["k_a"], b["k_b"])) / g     # law (27)
-    u = np.where(z >= b["k_b"], 0.0, np.clip(u, 0.0, b["torque_max"]))    # beyond the barrier: release
-    out = np.where(law, u, np.where(failsafe, b["fs_failsafe_torque_nm"], 0.0))
-    if b["pbm_on"].any():
-        out = np.where(pbm, _pbm(b, pbm, r * w), out)
-    return out
-
+        k_b = b["k_b"][rows]
+        u = (-f - b["k"][rows] * z * barrier_gain(z, b["k_a"][rows], k_b)) / g     # law (27)
+    return np.where(z >= k_b, 0.0, np.clip(u, 0.0, b["torque_max"][rows]))    # beyond the barrier: release

@@ -230,7 +230,8 @@ def _statistics(c: Campaign, rows: list[dict], wall: float, jobs: int) -> dict:
     return {"campaign": c.name, "base": c.base, "seed": c.seed, "landings": len(rows), "stamp": stamp(),
             "varied": list(c.vary), "wall_s": wall, "landings_per_s": len(rows) / wall if wall > 0 else None,
             "jobs": jobs, **result,
-            "sensitivity": sensitivity(rows, [k for k, (d, _) in c.vary.items() if d != "same"]), "worst": worst}
+            "sensitivity": sensitivity(rows, [k for k, (d, _) in c.vary.items() if d not in ("same", "draw")]),
+            "worst": worst}
 
 
 def _figures_of(rows: list[dict]) -> dict:

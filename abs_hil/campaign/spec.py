@@ -13,6 +13,8 @@
       tire.surface: {choice: [dry_asphalt, wet_asphalt]}
       controller.ablf.k_per_s: {grid: [50, 100, 200]}           # every value, for every random draw
       controller.model.tire.mu_star: {relative: [tire.mu_star, 0.9, 1.1]}   # another key's value times U(0.9, 1.1)
+      controller.sensors.noise_seed: {draw: 0}      # the draw's number (plus 0): a seed of its own, shared
+                                                    # by the grid's points of the draw (a paired comparison)
 
 Every variant goes through the scenario loader, so an unknown key or a value out of range is the
 loader's one line, naming the key.
@@ -30,7 +32,7 @@ import numpy as np
 from abs_hil.config.scenario import Scenario, apply_override, from_mapping, read_yaml, resolve_path
 from abs_hil.params import ScenarioError
 
-DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "choice", "grid", "same", "relative")
+DISTRIBUTIONS = ("uniform", "normal", "truncnormal", "choice", "grid", "same", "relative", "draw")
 TOP_KEYS = ("name", "base", "n", "seed", "set", "vary")
 
 
@@ -66,6 +68,9 @@ def _check(key: str, dist: str, args: Any, keys: Mapping[str, Any]) -> None:
     elif dist in ("choice", "grid"):
         if not isinstance(args, (list, tuple)) or not args:
             raise ScenarioError(f"campaign vary.{key}.{dist}: expected a non-empty list, got {args!r}")
+    elif dist == "draw":
+        if not isinstance(args, int) or isinstance(args, bool) or args < 0:
+            raise ScenarioError(f"campaign vary.{key}.draw: expected an offset, a whole number >= 0, got {args!r}")
     elif dist == "same":
         if args not in keys or args == key:
             raise ScenarioError(f"campaign vary.{key}.same: {args!r} is not another key under vary")
@@ -112,7 +117,7 @@ def draw(c: Campaign, n: int | None = None) -> list[dict[str, Any]]:
     """The variants: for each of n random draws, every point of the grid; `same` keys copy theirs."""
     rng = np.random.default_rng(c.seed)
     n = c.n if n is None else n
-    random_keys = [k for k, (d, _) in c.vary.items() if d not in ("grid", "same", "relative")]
+    random_keys = [k for k, (d, _) in c.vary.items() if d not in ("grid", "same", "relative", "draw")]
     factors = {k: rng.uniform(a[1], a[2], n) for k, (d, a) in c.vary.items() if d == "relative"}
     grid_keys = [k for k, (d, _) in c.vary.items() if d == "grid"]
     columns: dict[str, list[Any]] = {}
@@ -137,6 +142,8 @@ def draw(c: Campaign, n: int | None = None) -> list[dict[str, Any]]:
                     v[k] = v[src]
                 elif d == "relative":
                     v[k] = float(v[src[0]]) * float(factors[k][i])
+                elif d == "draw":
+                    v[k] = src + i
             variants.append(v)
     return variants
 
