@@ -1,6 +1,6 @@
 # ABLF and PBM over touchdown speed, mass, runway friction, model mismatch, wheel-speed noise and
-# latency: 1,000 variants, each landed with both laws in the vectorised engine (ideal actuator:
-# the engine does not model the BLDC).
+# latency: 1,000 variants, each landed with both laws in the vectorised engine (the ideal actuator with
+# the BLDC's fitted lag: the engine does not model the BLDC).
 #   abs-hil campaign campaigns/robustness.yaml
 name: robustness
 base: paper
@@ -8,6 +8,8 @@ n: 1000
 seed: 2026
 set:
   actuator.model: ideal
+  actuator.ideal_lag_s: 0.0098    # the BLDC's in-band steps, fitted (scripts/actuator_step.py): the paper
+                                  # landing 645.9 m against the BLDC's 646.0 m (PBM 907.6 against 904.4 m)
   plant.max_time_s: 60.0          # a landing that has not stopped by then counts as not stopped
   controller.ablf.k_a: 0.4        # the barrier's lower side must exceed every lambda* the law targets (up to 0.345)
 vary:

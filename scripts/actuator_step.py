@@ -80,6 +80,30 @@ def us_per_sim_ms(params: ActuatorParams, sim_s: float = 2.0) -> float:
     return (time.perf_counter() - t) / (sim_s * 1e3) * 1e6
 
 
+def ideal_lag_response(t0_nm: float, t1_nm: float, lag_s: float, n: int) -> list[float]:
+    """What the ideal actuator with `actuator.ideal_lag_s` returns after the step, sample for sample
+    (actuator_node/model.py's discrete first-order lag, one update per frame)."""
+    alpha = -math.expm1(-CYCLE_S / lag_s)
+    y, out = t0_nm, []
+    for _ in range(n):
+        y += alpha * (t1_nm - y)
+        out.append(y)
+    return out
+
+
+def fitted_lag_s(params: ActuatorParams, steps=((4600.0, 4800.0), (10000.0, 5000.0), (2000.0, 6000.0))) -> float:
+    """The ideal actuator's lag closest to the BLDC's in-band steps (the pads already in contact, as
+    in antiskid modulation): least squares over the steps' normalised 0.1 s feedback, 0.1 ms grid."""
+    best = (math.inf, 0.0)
+    curves = [(t0, t1, [(v - t0) / (t1 - t0) for v in response(params, t0, t1, post_s=0.1)[0]]) for t0, t1 in steps]
+    for tenth_ms in range(5, 400):
+        lag = tenth_ms * 1e-4
+        err = sum(sum(((m - t0) / (t1 - t0) - y) ** 2 for m, y in zip(ideal_lag_response(t0, t1, lag, len(c)), c))
+                  for t0, t1, c in curves)
+        best = min(best, (err, lag))
+    return best[1]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--substep-us", type=float, default=None, help="override bldc.substep_s")
@@ -120,6 +144,9 @@ def main(argv=None) -> int:
             errs.append(fb.torque_nm - (ref - 2.7))   # feedback at t_k vs the reference held up to t_k
     print(f"\nRamp 2 → 4.7 kN m in 1 s (2.7 kN m/s): feedback minus reference held, after 100 ms: "
           f"mean {sum(errs) / len(errs):+.1f} N m, max |error| {max(map(abs, errs)):.1f} N m.")
+    lag = fitted_lag_s(params)
+    print(f"First-order lag fitted to the in-band steps (least squares, normalised feedback over 0.1 s): "
+          f"actuator.ideal_lag_s = {lag * 1e3:.1f} ms.")
     print(f"Speed: {us_per_sim_ms(params):.1f} µs of wall time per simulated ms "
           f"({sys.implementation.name} {sys.version.split()[0]}).")
     return 0
