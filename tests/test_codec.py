@@ -130,7 +130,7 @@ def test_units_and_ranges(codec):
         ("ACTUATOR_Feedback", "MOTOR_CURRENT"): ("A", 12, True, 0.1, -204.8, 204.7),
         ("PLANT_Diag", "SLIP"): ("", 14, False, 1e-4, 0, 1),
         ("PLANT_Diag", "MU"): ("", 14, False, 1e-4, 0, 1.6383),
-        ("PLANT_Diag", "DISTANCE"): ("m", 16, False, 0.02, 0, 1310.7),
+        ("PLANT_Diag", "DISTANCE"): ("m", 18, False, 0.02, 0, 5242.86),     # a 1.9 km campaign landing fits
         ("PLANT_SimTime", "SIM_TIME"): ("s", 32, False, 1e-6, 0, 4294.967295),
         ("PLANT_Status", "DEADLINE_MISSES"): ("", 16, False, 1, 0, 65535),
         ("PLANT_Status", "E2E_CRC_ERRORS"): ("", 8, False, 1, 0, 255),
@@ -235,6 +235,8 @@ def test_torque_resolution(codec):
     ("ACTUATOR_Feedback", "MOTOR_CURRENT", 300.0, 204.7),
     ("ACTUATOR_Feedback", "PRESSURE", 4e7, 32_767_500.0),
     ("PLANT_Diag", "SLIP", 1.2, 1.0),
+    ("PLANT_Diag", "DISTANCE", 1923.9, 1923.9),      # the robustness campaign's longest landing: in range
+    ("PLANT_Diag", "DISTANCE", 6000.0, 5242.86),
 ])
 def test_values_clip_to_dbc_range(codec, name, signal, value, expected):
     signals = dict(SAMPLES[name], **{signal: value})

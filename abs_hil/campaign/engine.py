@@ -364,7 +364,7 @@ def _integrate(b: dict[str, Any], steps: int, dt: float, t0_s: float, scalar: "S
 def _euler_frame(sc: EulerConstants, fr: "Friction", v: np.ndarray, w: np.ndarray, x: np.ndarray,
                  torque_nm: np.ndarray, steps: int, dt: float) -> None:
     """`steps` Euler steps of every landing in place, the torque held (the hot loop of a campaign):
-    29 ufunc calls a step on the paper's curve, each into a preallocated array (out given by position,
+    30 ufunc calls a step on the paper's curve, each into a preallocated array (out given by position,
     which numpy parses faster than the keyword; np.maximum takes it only as the keyword)."""
     mul, add, sub, div, mx = np.multiply, np.add, np.subtract, np.divide, np.maximum
     lam, a, c, mu, ml = (np.empty_like(v) for _ in range(5))

@@ -247,7 +247,7 @@ def _figures_of(rows: list[dict]) -> dict:
 def _markdown(r: dict) -> str:
     lines = [f"# Campaign {r['campaign']}: {r['landings']} landings (base {r['base']}, seed {r['seed']})", "",
              stamp_line(r["stamp"]), "",
-             f"{r['landings']} landings in {r['wall_s']:.1f} s on {r['jobs']} processes "
+             f"{r['landings']} landings in {r['wall_s']:.1f} s on {r['jobs']} process{'es' if r['jobs'] != 1 else ''} "
              f"({r['landings_per_s']:.1f} landings/s); stopped: {r['stopped_share'] * 100:.1f} %."
              + (f" **Interrupted ({r['interrupted']}).**" if r.get("interrupted") else ""), "",
              "| law | landings stopped | stop distance p5 / p50 / p95 / max [m] | stop time p5 / p50 / p95 / max [s] "
