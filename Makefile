@@ -11,7 +11,7 @@ PYTEST_ARGS ?=
 # alone takes about 50 min at the time scales these machines hold (0.1-0.2).
 LONG_GUEST := ABS_HIL_UML_TIMEOUT_S=$${ABS_HIL_UML_TIMEOUT_S:-10800}
 
-.PHONY: venv test lint unit integration sim hil compare runways shell clean faults bench docs
+.PHONY: venv test lint unit integration sim hil compare runways shell clean faults bench docs campaign
 
 venv: $(STAMP)
 
@@ -63,6 +63,16 @@ runways: $(STAMP)
 		--set plant.max_time_s=60 $(SET)
 	rm -rf docs/runways && mkdir -p docs/runways
 	cp -r runs/docs/runways/runways.md runs/docs/runways/runways.json runs/docs/runways/figures docs/runways/
+
+## campaign: the robustness campaign, its three worst landings replayed over vcan0 (docs/campaigns/robustness)
+CAMPAIGN_RUN := runs/docs/robustness
+campaign: $(STAMP)
+	rm -rf $(CAMPAIGN_RUN)
+	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil campaign campaigns/robustness.yaml --out $(CAMPAIGN_RUN) --replay 3; \
+	rc=$$?; rm -rf docs/campaigns/robustness && mkdir -p docs/campaigns/robustness/replay && \
+	cp -r $(CAMPAIGN_RUN)/campaign.md $(CAMPAIGN_RUN)/campaign.json $(CAMPAIGN_RUN)/landings.csv $(CAMPAIGN_RUN)/figures \
+		docs/campaigns/robustness/ && \
+	cp $(CAMPAIGN_RUN)/replay/replay.md $(CAMPAIGN_RUN)/replay/replay.json docs/campaigns/robustness/replay/; exit $$rc
 
 ## faults: the fault-injection matrix over vcan0 with ABLF (writes faults.md / faults.json)
 faults: $(STAMP)
