@@ -71,6 +71,8 @@ vary:
     ("vary: {aircraft.mass_kg: {same: nothing}}", "vary.aircraft.mass_kg.same: 'nothing' is not another key"),
     ("n: 0", "campaign n: 0 must be a whole number >= 1"),
     ("runs: 3", "campaign runs: unknown key"),
+    ("vary: {controller.sensors.noise_seed: {draw: -1}}", "vary.controller.sensors.noise_seed.draw: expected an "
+                                                          "offset, a whole number >= 0, got -1"),
 ])
 def test_bad_campaigns_are_one_line(tmp_path, text, line):
     with pytest.raises(ScenarioError, match="campaign") as err:
@@ -82,6 +84,18 @@ def test_a_variant_with_an_unknown_key_is_the_loaders_line(tmp_path):
     c = read_campaign(_file(tmp_path, "vary: {aircraft.masss_kg: {uniform: [1, 2]}}"))
     with pytest.raises(ScenarioError, match="aircraft.masss_kg: unknown key"):
         scenario_of(c, draw(c, 1)[0])
+
+
+def test_draw_gives_each_draw_its_own_number_shared_by_the_grid(tmp_path):
+    c = read_campaign(_file(tmp_path, """
+n: 3
+vary:
+  controller.type: {grid: [ablf, pbm]}
+  controller.sensors.noise_seed: {draw: 10}
+"""))
+    assert [(v["controller.type"], v["controller.sensors.noise_seed"]) for v in draw(c)] == [
+        ("ablf", 10), ("pbm", 10), ("ablf", 11), ("pbm", 11), ("ablf", 12), ("pbm", 12)]
+    assert scenario_of(c, draw(c)[3]).controller.sensors.noise_seed == 11
 
 
 def test_sensitivity_ranks_what_drives_the_distance():
