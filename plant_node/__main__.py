@@ -12,6 +12,7 @@ import time
 
 from abs_hil.node.clock import DeadlineClock, Overrun
 from abs_hil.node.link import (
+    MAX_TIME_REACHED,
     STATUS_EVERY_CYCLES,
     NodeFailure,
     NodeLink,
@@ -71,7 +72,7 @@ def run(scn, codec, args) -> dict:
                 if k == args.cycles:
                     reason = "cycle limit"
                 elif not out.stopped:
-                    reason = f"not stopped after plant.max_time_s = {scn.plant.max_time_s} s"
+                    reason = f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s"
                 final = LandingState.STOPPED if out.stopped else LandingState.ABORTED
                 for _ in range(3):   # repeated, so every peer sees the end even if one frame is lost
                     link.send("PLANT_SimTime", {"SIM_TIME": out.time_s, "LANDING_STATE": final})

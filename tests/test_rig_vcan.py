@@ -200,6 +200,18 @@ def test_dbc_lacking_a_message_is_refused(tmp_path):
     one_error_line(proc, "ACTUATOR_Feedback")
 
 
+def test_a_landing_that_runs_out_of_time_is_not_stopped_not_a_dead_node(tmp_path):
+    """The plant's end at plant.max_time_s is the landing's result: exit 1 and 'not stopped', the
+    summary complete, no node reported dead."""
+    proc = abs_hil("run", "--quiet", *SHORT, "--set", "clock.mode=lockstep", "--set", "plant.max_time_s=0.3",
+                   "--out", str(tmp_path / "r"), timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["reason"] == "not stopped after plant.max_time_s = 0.3 s" and not summary["stopped"]
+    assert "died" not in proc.stderr and "died" not in summary["reason"]
+    assert summary["stop_time_s"] == pytest.approx(0.3, abs=2e-3)
+
+
 def test_node_dying_at_startup_is_reported(tmp_path):
     """A controller that exits at start-up: the run ends, names it and its exit code, no hang."""
     fake = tmp_path / "fake"

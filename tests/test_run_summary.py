@@ -97,3 +97,14 @@ def test_a_node_takes_its_bus_from_the_command_line(monkeypatch):
     assert node.node_main("controller", run, ["--interface", "virtual", "--channel", "ecu-bench",
                                               "--bitrate", "500000"]) == 0
     assert (seen["can"].interface, seen["can"].channel, seen["can"].bitrate_bps) == ("virtual", "ecu-bench", 500000)
+
+
+@pytest.mark.parametrize("reason,code", [("stopped", 0), ("not stopped after plant.max_time_s = 60.0 s", 0),
+                                         ("peer lost", 1)])
+def test_a_landing_that_runs_to_its_time_limit_is_not_a_node_failure(monkeypatch, reason, code):
+    """The plant's end at plant.max_time_s is the landing's result, which the run reports as not
+    stopped (exit 1); were the node to exit 1 for it, the rig would call it a dead plant node."""
+    from abs_hil.node import link as node
+    monkeypatch.setattr(node, "set_realtime_priority", lambda p: "off")
+    assert node.node_main("plant", lambda scn, codec, args: {"exit_reason": reason},
+                          ["--interface", "virtual", "--channel", "ecu-end"]) == code

@@ -15,6 +15,7 @@ from abs_hil.bench.buslog import latency_figures, log_frames, measured_bus_load
 from abs_hil.bench.config import BITRATES_BPS, FEEDBACK_NAME, NODES, SPEEDS_NAME, BenchConfig
 from abs_hil.bench.models import paper_scenario
 from abs_hil.bench.stats import spread, spread_of
+from abs_hil.node.link import MAX_TIME_REACHED
 
 
 def _run_rig(sets: Sequence[str], out_dir: Path, timeout_s: float) -> dict:
@@ -134,7 +135,7 @@ def _lockstep_virtual(cfg: BenchConfig, i: int) -> dict:
     log_path = out_dir / "bus.log"
     results, wall = land_on_virtual_bus(scn, codec, log_path)
     reason = str(results["plant"].get("exit_reason"))
-    done = reason == "stopped" or reason.startswith("not stopped after plant.max_time_s")   # the planned end
+    done = reason == "stopped" or reason.startswith(MAX_TIME_REACHED)   # the planned end
     run: dict[str, Any] = {"dir": str(out_dir), "sets": sets, "rc": 0 if done else 1}
     if done:
         run["sim_s"], run["wall_s"] = results["plant"].get("sim_time_s"), wall

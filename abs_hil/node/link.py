@@ -367,6 +367,17 @@ def build_parser(node: str) -> argparse.ArgumentParser:
     return parser
 
 
+# The plant's end at plant.max_time_s: the landing ran its whole time without stopping. That is the
+# landing's result (the run's summary says "not stopped" and `abs-hil run` exits 1), not a node failure.
+MAX_TIME_REACHED = "not stopped after plant.max_time_s"
+
+
+def ended_as_planned(exit_reason: str) -> bool:
+    """A node's loop ended the way a landing ends, so the node exits 0."""
+    return exit_reason in ("stopped", "landing ended", "signal", "cycle limit") or \
+        exit_reason.startswith(MAX_TIME_REACHED)
+
+
 def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], dict],
               argv: list[str] | None = None) -> int:
     """Parse the node's arguments, run its loop, write its statistics; one line on any error."""
@@ -388,7 +399,7 @@ def node_main(node: str, run: Callable[[Scenario, Codec, argparse.Namespace], di
             # Off real-time priority before the statistics are written: that must not delay peers.
             drop_realtime_priority()
         stats["scheduling"] = args.priority
-        code = 0 if stats.get("exit_reason") in ("stopped", "landing ended", "signal", "cycle limit") else 1
+        code = 0 if ended_as_planned(str(stats.get("exit_reason"))) else 1
     except (ScenarioError, DbcError, BusError) as exc:
         print(f"{node}_node: error: {exc}", file=sys.stderr)
         return 2

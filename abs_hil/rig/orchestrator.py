@@ -33,7 +33,7 @@ from abs_hil.bus.interface import open_bus
 from abs_hil.bus.load import measured_load
 from abs_hil.config.scenario import Scenario
 from abs_hil.node.clock import drop_realtime_priority, set_realtime_priority
-from abs_hil.node.link import RealtimeNotHeld
+from abs_hil.node.link import MAX_TIME_REACHED, RealtimeNotHeld
 from abs_hil.params import ScenarioError
 from abs_hil.rig.calibration import CalibrationError, TimeScale, realtime_verdict, resolve_time_scale
 from plant_node.dynamics import slip_ratio
@@ -418,7 +418,8 @@ def bus_summary(scn: Scenario, codec: Codec, run_dir: Path, log_path: Path, reas
             sent[name] = sent.get(name, 0) + n
     lost = {name: n - log.frames[name] for name, n in sent.items() if n > log.frames[name]}
     if reason == "stopped" and not log.stopped:
-        reason = f"plant ended in state {log.end_state}"
+        plant_reason = str(nodes.get("plant", {}).get("exit_reason", ""))
+        reason = plant_reason if plant_reason.startswith(MAX_TIME_REACHED) else f"plant ended in state {log.end_state}"
     verdict = realtime_verdict(scn, nodes, time_scale)
     if reason == "stopped" and verdict["realtime_held"] is False and scn.clock.overrun_policy == "stop":
         b = verdict["realtime_breach"]
