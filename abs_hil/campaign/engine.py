@@ -105,9 +105,6 @@ class Friction:
                    lambda_star=np.asarray([c.lambda_star for c in curves]),
                    mu_star=np.asarray([c.mu_star for c in curves]))
 
-    def take(self, keep: np.ndarray) -> "Friction":
-        return Friction(*(getattr(self, f.name)[keep] for f in dataclasses.fields(self)))
-
     def mu(self, slip: np.ndarray) -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):    # 0/0 on Burckhardt rows, not taken
             paper = self.two_mu_ls * slip / (self.ls2 + slip * slip)
@@ -305,12 +302,7 @@ def _compact(b: dict[str, Any], keep: np.ndarray) -> dict[str, Any]:
     """The batch without the landings that have ended."""
     out: dict[str, Any] = {}
     for key, value in b.items():
-        if isinstance(value, np.ndarray):
-            out[key] = value[keep]
-        elif isinstance(value, Friction):
-            out[key] = value.take(keep)
-        else:
-            out[key] = _take(value, keep)
+        out[key] = value[keep] if isinstance(value, np.ndarray) else _take(value, keep)
     return out
 
 
@@ -434,6 +426,7 @@ class ScalarPlants:
 
 
 def _take(section: Any, keep: np.ndarray | slice) -> Any:
+    """A section of arrays (or the Friction, or the EulerConstants) with every array cut to `keep`."""
     values = {f.name: getattr(section, f.name)[keep] for f in dataclasses.fields(section)
               if isinstance(getattr(section, f.name), np.ndarray)}
     return dataclasses.replace(section, **values)
@@ -473,8 +466,9 @@ def _pbm(b: dict[str, Any], v: np.ndarray, ground: np.ndarray, stepped: np.ndarr
     x = bias + p["pbm_kp"] * e + np.where(over > 0.0, p["pbm_kx"] * over, 0.0)
     y = p["pbm_b0"] * x + p["pbm_b1"] * p["pbm_x"] + p["pbm_a1"] * p["pbm_y"]
     u = np.clip(p["pbm_metered"] - np.maximum(y, 0.0), 0.0, b["torque_max"][rows])
-    for key, new in zip(PBM_STATE, (np.where(stepped & ~p["pbm_measured"], est, p["pbm_ref"]), bias, x, y)):
-        b[key][rows] = np.where(stepped, new, p[key]) if key != "pbm_ref" else new
+    # the estimated reference moves only when PBM estimates it
+    for key, new in zip(PBM_STATE, (np.where(p["pbm_measured"], p["pbm_ref"], est), bias, x, y)):
+        b[key][rows] = np.where(stepped, new, p[key])
     return u
 
 

@@ -18,6 +18,7 @@ from abs_hil.analysis.runfolder import write_json
 from abs_hil.analysis.summary import summarize
 from abs_hil.analysis.trace import TRACE_COLUMNS, write_trace_csv
 from abs_hil.config.scenario import Scenario
+from abs_hil.node.link import MAX_TIME_REACHED
 from actuator_node.model import make_actuator
 from controller_node.law import make_controller
 from plant_node.plant import make_plant
@@ -51,7 +52,7 @@ def run_landing(scn: Scenario, codec=None) -> Landing:
         out = plant.outputs()
         if out.stopped or out.time_s >= scn.plant.max_time_s:
             if not out.stopped:
-                reason = f"not stopped after plant.max_time_s = {scn.plant.max_time_s} s"
+                reason = f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s"
             # The stop instant closes the trace with the torque that was acting.
             rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                          command.torque_ref_nm if command else 0.0, fb.torque_nm if fb else 0.0,
