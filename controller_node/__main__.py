@@ -22,6 +22,9 @@ def run(scn, codec, args) -> dict:
     law = make_controller(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s)
     every = round(scn.controller.period_s / scn.plant.frame_period_s)
     held = {"TORQUE_REF": 0.0, "MODE": Mode.OFF, "STATUS": 0}
+    # What ABLF believes of the runway, held from its last own sample (the supervisor's outputs carry none).
+    belief = {"SLIP_REF": 0.0, "MU_STAR": 0.0}
+    diag_every = max(1, round(codec.cycle_time_s("CONTROLLER_Diag") / scn.plant.frame_period_s))
     modes: Counter[str] = Counter()
     statuses: Counter[str] = Counter()     # control samples per mode and status, for the statistics
     speed_timeout_cycles = scn.controller.failsafe.speed_timeout_cycles
@@ -33,6 +36,8 @@ def run(scn, codec, args) -> dict:
             timed_out = not link.lockstep and link.stale("PLANT_Speeds", speed_timeout_cycles)
             out = law.step(frame.signals["AIRCRAFT_SPEED"], frame.signals["WHEEL_SPEED"], timed_out)
             held.update(TORQUE_REF=out.torque_ref_nm, MODE=out.mode, STATUS=out.status)
+            if out.slip_ref > 0.0:
+                belief.update(SLIP_REF=out.slip_ref, MU_STAR=out.mu_star)
             modes[Mode(out.mode).name] += 1
             statuses[Status(out.status).name] += 1
         rejected = link.rejected_since_last("PLANT_Speeds")     # asked every cycle: "since the last frame"
@@ -40,6 +45,8 @@ def run(scn, codec, args) -> dict:
             link.send("CONTROLLER_TorqueRef", {**held, "STATUS": Status.E2E_ERROR})
         else:
             link.send("CONTROLLER_TorqueRef", held)
+        if k % diag_every == 0:
+            link.send("CONTROLLER_Diag", belief)
 
     def node_state() -> int:
         return NodeState.FAILSAFE if held["MODE"] == Mode.FAILSAFE else NodeState.RUN

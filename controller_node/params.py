@@ -15,6 +15,30 @@ class AblfParams:
     k_per_s: float = param(100.0, gt=0, doc="k, convergence gain of the barrier law")
     k_a: float = param(0.3, gt=0, lt=1, doc="lower barrier: z > -k_a (k_a = k_c - lambda(0))")
     k_b: float = param(0.05, gt=0, lt=1, doc="upper barrier: z < k_b, so lambda < k_c = lambda* + k_b")
+    reference_rate_per_s: float = param(1.0, gt=0, doc="fastest change of the slip reference when its target "
+                                        "moves (a new surface, a new estimate); the law feeds its rate forward")
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """`knowledge: estimated`: extremum seeking on the friction measured from deceleration
+    (controller_node/estimator.py)."""
+    filter_time_s: float = param(0.01, gt=0, le=1.0, doc="each of the two first-order filters on V and slip")
+    memory_s: float = param(0.03, gt=0, le=10.0, doc="forgetting time of the slope's least-squares fit")
+    gain_per_s: float = param(40.0, ge=0, doc="d(target)/dt per unit of (slope - target_slope), times lambda*^2/mu*")
+    target_slope: float = param(0.1, ge=0, doc="d(mu)/d(lambda) sought: just on the stable side of the peak")
+    dither_amplitude: float = param(0.01, ge=0, lt=0.1, doc="sine added to the slip target, amplitude")
+    dither_hz: float = param(15.0, gt=0, doc="the dither's frequency")
+    settle_band: float = param(0.02, gt=0, lt=1, doc="the slip is steady while within this of its recent mean")
+    settle_s: float = param(0.08, ge=0, le=1.0, doc="the target moves only after the slip has been steady this "
+                            "long (at touchdown, and after a new surface while the fit starts again)")
+    change_share: float = param(0.15, gt=0, lt=1, doc="a measured mu this share off the fitted line is a new "
+                                "surface: the fit starts again (and on a drop, the target from below)")
+    max_rate_per_s: float = param(0.5, gt=0, doc="the target moves at most this fast")
+    slip_spread_floor: float = param(0.0005, gt=0, doc="regularises the fit when the slip hardly moves")
+    min_slip: float = param(0.01, gt=0, lt=1, doc="the target stays at or above this")
+    max_slip: float = param(0.25, gt=0, lt=1, doc="the target stays at or below this (and below k_a)")
+    min_speed_mps: float = param(5.0, ge=0, doc="the target is held below this aircraft speed")
 
 
 @dataclass(frozen=True)
@@ -82,6 +106,10 @@ class ControllerModel:
 
 
 BUILT_IN_LAWS = ("ablf", "pbm", "off")
+# With the paper's k = 100, law (27) corrects a slip above its reference at k*k_b^2 = 0.25 /s: with
+# an estimated friction model the slip settles above the reference and the landing creeps on at
+# low speed (docs/runways.md). 5 /s is k = 2000 at k_b = 0.05.
+MIN_ESTIMATED_RATE_PER_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -89,13 +117,16 @@ class ControllerParams:
     type: str = param("ablf", doc="antilock law: ablf, pbm, off, or a law of your own, package.module:ClassName "
                                   "or path/to/file.py:ClassName (controller_node/law.py)")
     params: dict[str, Any] = param(default_factory=dict, doc="the parameters handed to a law of your own")
-    knowledge: str = param("known", choices=("known", "fixed"),
+    knowledge: str = param("known", choices=("known", "fixed", "estimated"),
                            doc="what ABLF knows of the runway: 'known' follows the surface under the wheel "
                                "(its model copy of tire and runway.segments, by the distance it integrates from "
-                               "the measured speed); 'fixed' keeps controller.model.tire all the way")
+                               "the measured speed); 'fixed' keeps controller.model.tire all the way; "
+                               "'estimated' starts from controller.model.tire and estimates lambda* and mu "
+                               "online (controller.estimator)")
     period_s: float = param(1e-3, gt=0, doc="control period (zero-order hold between samples)")
     torque_max_nm: float = param(20000.0, gt=0, doc="saturation T_max of the torque reference")
     ablf: AblfParams = param(default_factory=AblfParams)
+    estimator: EstimatorParams = param(default_factory=EstimatorParams)
     pbm: PbmParams = param(default_factory=PbmParams)
     model: ControllerModel = param(default_factory=ControllerModel,
                                    doc="overrides of the plant model seen by the controller")
@@ -106,6 +137,15 @@ class ControllerParams:
         if self.type not in BUILT_IN_LAWS:
             from .law import make_external_law  # imports the law, and builds it once: its own checks
             make_external_law(self, 0.1, self.period_s)
+        if self.knowledge == "estimated" and self.ablf.k_per_s * self.ablf.k_b ** 2 < MIN_ESTIMATED_RATE_PER_S:
+            raise ScenarioError(
+                f"{path}.ablf.k_per_s: {self.ablf.k_per_s} is too weak for knowledge 'estimated': law (27) pulls "
+                f"a slip above its reference back at k*k_b^2 = {self.ablf.k_per_s * self.ablf.k_b ** 2:g} /s, and "
+                f"an estimate needs at least {MIN_ESTIMATED_RATE_PER_S:g} /s (k_per_s >= "
+                f"{MIN_ESTIMATED_RATE_PER_S / self.ablf.k_b ** 2:g} with k_b = {self.ablf.k_b:g}; docs/runways.md)")
+        if self.knowledge == "estimated" and self.estimator.max_slip >= self.ablf.k_a:
+            raise ScenarioError(f"{path}.estimator.max_slip: {self.estimator.max_slip} must stay below "
+                                f"ablf.k_a = {self.ablf.k_a}, or slip 0 can leave the barrier")
         tires = [self.model.tire] + ([seg.tire for seg in self.model.runway.segments]
                                      if self.knowledge == "known" else [])
         for tire in tires:      # every lambda* the law will target

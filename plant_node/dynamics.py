@@ -34,11 +34,25 @@ def aero_forces(aero: AeroParams, speed_mps: float) -> AeroForces:
     )
 
 
+def gear_moment_nm(ac: AircraftParams, forces: AeroForces) -> float:
+    """Eq. (1)'s moment about the nose gear of weight, lift, parachute and thrust: M, with
+    n*N_1 (a + b + mu h_c) = M."""
+    return (ac.mass_kg * ac.gravity_mps2 * ac.nose_gear_arm_m - forces.lift_n * ac.nose_gear_arm_m
+            + forces.chute_n * ac.chute_arm_m - forces.thrust_n * ac.engine_arm_m)
+
+
 def main_gear_load_n(ac: AircraftParams, forces: AeroForces, mu: float) -> float:
     """Eq. (1) solved for the TOTAL main-gear load n*N_1, with F_f = mu*N_1 per wheel."""
-    moment = (ac.mass_kg * ac.gravity_mps2 * ac.nose_gear_arm_m - forces.lift_n * ac.nose_gear_arm_m
-              + forces.chute_n * ac.chute_arm_m - forces.thrust_n * ac.engine_arm_m)
-    return moment / (ac.main_gear_arm_m + ac.nose_gear_arm_m + mu * ac.cg_height_m)
+    return gear_moment_nm(ac, forces) / (ac.main_gear_arm_m + ac.nose_gear_arm_m + mu * ac.cg_height_m)
+
+
+def friction_from_accel(ac: AircraftParams, forces: AeroForces, accel_mps2: float) -> float:
+    """Eqs. (1) and (4) solved for mu: the friction coefficient that gives the aircraft deceleration
+    dV/dt. With D = T_0 - F_x - F_s - m dV/dt = mu*n*N_1 and n*N_1 = M/(a + b + mu h_c) (eq. 1),
+    mu = D (a + b) / (M - D h_c)."""
+    moment = gear_moment_nm(ac, forces)
+    braking_n = forces.thrust_n - forces.drag_n - forces.chute_n - ac.mass_kg * accel_mps2
+    return braking_n * (ac.main_gear_arm_m + ac.nose_gear_arm_m) / (moment - braking_n * ac.cg_height_m)
 
 
 def nose_gear_load_n(ac: AircraftParams, forces: AeroForces, main_load_n: float) -> float:

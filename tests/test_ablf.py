@@ -49,9 +49,12 @@ def test_saturation_and_low_speed_dropout():
     out = c.step(30.0, 0.0)
     assert out.torque_ref_nm == 0.0 and out.status == Status.LOCKED_WHEEL_RELEASE
     assert c.step(30.0, 0.69 * 30.0 / 0.3).torque_ref_nm == 0.0            # slip 0.31 > k_c
-    # inside the barrier above lambda* (slip 0.28) the step is law (27) itself, unclipped ...
+    # released, the wheel stays released until the slip is back at the reference (0.25) ...
     v = 30.0
     w = v * (1 - 0.28) / c.params.model.wheel.radius_m
+    assert c.step(v, w).status == Status.LOCKED_WHEEL_RELEASE
+    assert c.step(v, v * (1 - 0.24) / 0.3).status == Status.OK
+    # ... and then, inside the barrier above lambda* (slip 0.28) the step is law (27) itself, unclipped ...
     raw = ablf_torque_nm(c.model.f(v, w), c.model.g(v), 0.28 - 0.25, 100.0, 0.3, 0.05)
     assert 0.0 < raw < 20000.0 and c.step(v, w).torque_ref_nm == pytest.approx(raw)
     # ... and where law (27) asks for a negative torque (a large f), the output is clipped to 0

@@ -21,6 +21,7 @@ EXPECTED_MESSAGES = {
     "CONTROLLER_TorqueRef": (0x110, 5, 1, "CONTROLLER"),
     "ACTUATOR_Feedback": (0x120, 8, 1, "ACTUATOR"),
     "PLANT_Diag": (0x300, 8, 10, "PLANT"),
+    "CONTROLLER_Diag": (0x320, 5, 20, "CONTROLLER"),
     "PLANT_SimTime": (0x310, 6, 10, "PLANT"),
     "PLANT_Status": (0x500, 8, 100, "PLANT"),
     "CONTROLLER_Status": (0x510, 8, 100, "CONTROLLER"),
@@ -165,10 +166,10 @@ def test_bus_load_below_40_percent(codec):
         return 47 + 8 * dlc + (34 + 8 * dlc - 1) // 4
     assert (bits(5), bits(6), bits(7), bits(8)) == (105, 115, 125, 135)  # by hand
     load = sum(bits(m.length) * 1000.0 / m.cycle_time for m in codec.db.messages)
-    # 125k + 105k + 135k (1 ms) + 13.5k + 11.5k (10 ms) + 3 * 1.35k (100 ms)
-    assert load == pytest.approx(394_050)
+    # 125k + 105k + 135k (1 ms) + 13.5k + 11.5k (10 ms) + 5.25k (20 ms) + 3 * 1.35k (100 ms)
+    assert load == pytest.approx(399_300)
     assert load / 1e6 < 0.40
-    assert "39.4 %" in codec.db.buses[0].comment
+    assert "39.9 %" in codec.db.buses[0].comment
 
 
 # -- encode / decode -------------------------------------------------------------------------------

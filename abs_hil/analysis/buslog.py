@@ -73,6 +73,7 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
     ref = {"TORQUE_REF": 0.0, "MODE": 0}
     fb = {"TORQUE_MEAS": 0.0, "PRESSURE": 0.0, "MOTOR_CURRENT": 0.0}
     diag = {"DISTANCE": 0.0, "MU": 0.0, "SLIP": 0.0}
+    belief = {"SLIP_REF": 0.0}
     stop_t = None
     end_state = "WAITING"
     log = DecodedLog({}, False, end_state)
@@ -126,7 +127,7 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                 slip = slip_ratio(v, ground)
                 rows.append([anchor_t + since * period, v, ground, slip, diag["MU"], ref["TORQUE_REF"],
                              fb["TORQUE_MEAS"], fb["PRESSURE"], fb["MOTOR_CURRENT"], diag["DISTANCE"], ref["MODE"],
-                             0.0])
+                             0.0, belief["SLIP_REF"]])
                 since += 1
             elif name == "PLANT_SimTime":
                 state = LandingState(int(s["LANDING_STATE"]))
@@ -141,7 +142,8 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                     # the stop instant closes the trace, as in the in-process landing
                     last = rows[-1]
                     rows.append([stop_t, last[1], last[2], last[3], s["MU"], ref["TORQUE_REF"], fb["TORQUE_MEAS"],
-                                 fb["PRESSURE"], fb["MOTOR_CURRENT"], s["DISTANCE"], ref["MODE"], 1.0])
+                                 fb["PRESSURE"], fb["MOTOR_CURRENT"], s["DISTANCE"], ref["MODE"], 1.0,
+                                 belief["SLIP_REF"]])
                 elif stop_t is None and since > 0:
                     # The plant sends a cycle's PLANT_Diag right after that cycle's PLANT_Speeds:
                     # the row just written is its own instant. Later rows hold it until the next.
@@ -150,6 +152,8 @@ def read_log(path: str | Path, codec: Codec, scn: Scenario) -> DecodedLog:
                     rows[-1][_SAMPLED] = 1.0
             elif name == "CONTROLLER_TorqueRef":
                 ref.update(s)
+            elif name == "CONTROLLER_Diag":
+                belief.update(s)
             elif name == "ACTUATOR_Feedback":
                 fb.update(s)
     data = np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))

@@ -8,10 +8,12 @@ from pathlib import Path
 import numpy as np
 
 TRACE_COLUMNS = ("time_s", "aircraft_speed_mps", "wheel_ground_speed_mps", "slip", "mu", "torque_ref_nm",
-                 "torque_nm", "pressure_pa", "motor_current_a", "distance_m", "mode", "mu_sampled")
+                 "torque_nm", "pressure_pa", "motor_current_a", "distance_m", "mode", "mu_sampled", "slip_ref")
 # mu_sampled: 1 where mu and distance_m were measured at the row's own instant, 0 where they are held
 # from an earlier one. In process every row is 1; from a bus log only the cycles whose PLANT_Diag
 # (every tenth) was logged, so that (slip, mu) pairs of one instant can be told from held ones.
+# slip_ref: the slip reference ABLF tracks (0 for other laws); from a bus log, held from the last
+# CONTROLLER_Diag.
 
 
 def write_trace_csv(path, trace: dict) -> None:

@@ -54,6 +54,7 @@ REQUIRED: dict[str, tuple[str, ...]] = {
     "CONTROLLER_TorqueRef": ("TORQUE_REF", "MODE", "STATUS"),
     "ACTUATOR_Feedback": ("PRESSURE", "TORQUE_MEAS", "MOTOR_CURRENT", "STATUS"),
     "PLANT_Diag": ("SLIP", "MU", "DISTANCE", "REGION", "STATUS"),
+    "CONTROLLER_Diag": ("SLIP_REF", "MU_STAR"),
     "PLANT_SimTime": ("SIM_TIME", "LANDING_STATE"),
     "PLANT_Status": _STATUS_SIGNALS,
     "CONTROLLER_Status": _STATUS_SIGNALS,

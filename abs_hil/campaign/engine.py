@@ -58,6 +58,8 @@ def supported(scn: Scenario) -> None:
             raise ScenarioError(f"{key}.model: {tire.model} is not in the vectorised engine")
     if scn.runway.segments or scn.controller.model.runway.segments:
         raise ScenarioError("runway.segments: runway patches are not in the vectorised engine yet")
+    if scn.controller.knowledge == "estimated":
+        raise ScenarioError("controller.knowledge: estimated is not in the vectorised engine (known, fixed)")
     if scn.faults:
         raise ScenarioError("faults: bus faults have no meaning in the engine")
 
@@ -206,6 +208,7 @@ def land_batch(scenarios: Sequence[Scenario], scalar_below: int = SCALAR_BELOW,
         "failsafe": np.zeros(n, dtype=bool), "good": np.zeros(n),
         # PBM's state (controller_node/pbm.py): estimated reference, bias, lead filter
         "pbm_ref": np.full(n, np.nan), "pbm_bias": np.zeros(n), "pbm_x": np.zeros(n), "pbm_y": np.zeros(n),
+        "ablf_released": np.zeros(n, dtype=bool),      # ABLF's release beyond the barrier (ablf.py)
     }
     b["sc"] = _euler_constants(b, dt)
     depth = int(b["latency"].max()) + 1
@@ -495,7 +498,7 @@ def _control(b: dict[str, Any], sample: int | None) -> np.ndarray:
     n_pbm = int(np.count_nonzero(b["pbm_on"]))
     if n_ablf:
         rows = slice(0, n_ablf)
-        out[rows] = np.where(law[rows], _ablf(b, v[rows], w[rows], rows), out[rows])
+        out[rows] = np.where(law[rows], _ablf(b, v[rows], w[rows], law[rows], rows), out[rows])
     if n_pbm:
         rows = slice(n_ablf, n_ablf + n_pbm)
         vp, ground = v[rows], r[rows] * w[rows]
@@ -503,9 +506,10 @@ def _control(b: dict[str, Any], sample: int | None) -> np.ndarray:
     return out
 
 
-def _ablf(b: dict[str, Any], v: Any, w: Any, rows: slice) -> np.ndarray:
-    """Law (27) on the arrays of its `rows` (controller_node/ablf.py); v and w are arrays, through
-    `plant_node.dynamics`' functions typed for floats."""
+def _ablf(b: dict[str, Any], v: Any, w: Any, stepped: np.ndarray, rows: slice) -> np.ndarray:
+    """Law (27) on the arrays of its `rows` (controller_node/ablf.py), with a constant target (the
+    engine has no runway patches nor estimate); v and w are arrays, through `plant_node.dynamics`'
+    functions typed for floats. Its release state moves only where `stepped`."""
     ac, ae, wh, model_mu = (_take(b[k], rows) for k in ("m_ac", "m_ae", "m_wh", "model_mu"))
     r = wh.radius_m
     with np.errstate(divide="ignore", invalid="ignore"):      # V = 0 only where the law is off
@@ -520,4 +524,7 @@ def _ablf(b: dict[str, Any], v: Any, w: Any, rows: slice) -> np.ndarray:
         f = (1.0 - slip) / v * dv - g * wheel_torque            # f(x), eq. (10)
         k_b = b["k_b"][rows]
         u = (-f - b["k"][rows] * z * barrier_gain(z, b["k_a"][rows], k_b)) / g     # law (27)
-    return np.where(z >= k_b, 0.0, np.clip(u, 0.0, b["torque_max"][rows]))    # beyond the barrier: release
+    # beyond the barrier: release, until the slip is back at the reference
+    released = (z >= k_b) | (b["ablf_released"][rows] & (z > 0.0))
+    b["ablf_released"][rows] = np.where(stepped, released, b["ablf_released"][rows])
+    return np.where(released, 0.0, np.clip(u, 0.0, b["torque_max"][rows]))

@@ -48,6 +48,7 @@ def run_landing(scn: Scenario, codec=None) -> Landing:
     command = None
     fb = None
     reason = "stopped"
+    slip_ref = 0.0
     while True:
         out = plant.outputs()
         if out.stopped or out.time_s >= scn.plant.max_time_s:
@@ -57,16 +58,18 @@ def run_landing(scn: Scenario, codec=None) -> Landing:
             rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                          command.torque_ref_nm if command else 0.0, fb.torque_nm if fb else 0.0,
                          fb.pressure_pa if fb else 0.0, fb.motor_current_a if fb else 0.0, out.distance_m,
-                         int(command.mode) if command else 0, 1))
+                         int(command.mode) if command else 0, 1, slip_ref))
             break
         if k % control_every == 0:
             v, w = (out.aircraft_speed_mps, out.wheel_speed_radps) if wire is None else wire.speeds(out)
             command = controller.step(v, w)
+            if command.slip_ref > 0.0:      # ABLF's own sample; held, as the controller node does
+                slip_ref = command.slip_ref
         assert command is not None       # cycle 0 is a control sample
         fb = actuator.step(command.torque_ref_nm if wire is None else wire.torque_ref(command))
         rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                      command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, out.distance_m,
-                     int(command.mode), 1))
+                     int(command.mode), 1, slip_ref))
         plant.advance(fb.torque_nm if wire is None else wire.torque_meas(fb), steps)
         k += 1
     data = np.array(rows, dtype=float)
