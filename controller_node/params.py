@@ -30,7 +30,7 @@ class EstimatorParams:
     dither_amplitude: float = param(0.01, ge=0, lt=0.1, doc="sine added to the slip target, amplitude")
     dither_hz: float = param(15.0, gt=0, doc="the dither's frequency")
     settle_band: float = param(0.02, gt=0, lt=1, doc="the slip is steady while within this of its recent mean")
-    settle_s: float = param(0.08, ge=0, le=1.0, doc="the target moves only after the slip has been steady this "
+    settle_s: float = param(0.04, ge=0, le=1.0, doc="the target moves only after the slip has been steady this "
                             "long (at touchdown, and after a new surface while the fit starts again)")
     change_share: float = param(0.15, gt=0, lt=1, doc="a measured mu this share off the fitted line is a new "
                                 "surface: the fit starts again (and on a drop, the target from below)")

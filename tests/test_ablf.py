@@ -1,7 +1,10 @@
-"""Law (27) by hand, g(x) > 0, and the closed-loop error dynamics it promises."""
+"""Law (27) by hand, g(x) > 0, the closed-loop error dynamics it promises, and the slip reference
+that follows a moving target."""
 
 import pytest
 
+from abs_hil.config.scenario import load_scenario
+from abs_hil.params import ScenarioError
 from controller_node.ablf import AblfController, ablf_torque_nm, barrier_gain
 from controller_node.modes import Status
 from controller_node.params import ControllerModel, ControllerParams
@@ -114,3 +117,51 @@ def test_slip_bound_over_a_sweep_of_speeds_and_mu(v0, mu_star):
     assert landing.stopped
     assert slip.max() < scn.deep_slip_threshold
     assert abs(slip[t >= 1.0] - 0.25).max() < 0.01
+
+
+def _on_a_new_surface(slip: float):
+    """A known-knowledge controller at 60 m/s, one sample before and one after its integrated
+    distance crosses onto wet asphalt at 0.12 m (lambda* 0.170 -> 0.131)."""
+    scn = load_scenario("patches", ["runway.segments=[{from_m: 0.12, tire: {model: burckhardt, "
+                                    "surface: wet_asphalt}}]"])
+    c = AblfController(scn.controller, scn.plant.stop_speed_mps)
+    v = 60.0
+    w = v * (1.0 - slip) / scn.wheel.radius_m
+    c.step(v, w)
+    c.step(v, w)        # 0.12 m: the next sample is on wet
+    return c, v, w
+
+
+def test_the_reference_follows_a_new_target_at_its_rate_with_the_rate_fed_forward():
+    """lambda* jumps from 0.170 to 0.131 (the slip at 0.18); the reference moves by reference_rate_per_s * period_s =
+    0.001 a sample, and the law is (27) with d(lambda_ref)/dt = -1 /s fed forward:
+    u = (-f + d(lambda_ref)/dt - k z B(z)) / g, z measured from this sample's reference."""
+    c, v, w = _on_a_new_surface(0.18)
+    dry = c.slip_ref
+    out = c.step(v, w)
+    assert c.lambda_star == pytest.approx(0.1308, abs=1e-4)
+    assert out.slip_ref == dry and c.slip_ref == pytest.approx(dry - 0.001)
+    z = 0.18 - dry
+    want = ablf_torque_nm(c.model.f(v, w) - (-0.001 / 1e-3), c.model.g(v), z, 100.0, 0.3, 0.05)
+    assert out.torque_ref_nm == pytest.approx(want)
+    for _ in range(100):
+        c.step(v, w)
+    assert c.slip_ref == pytest.approx(c.lambda_star)      # 0.039 at 0.001 a sample: there by 39 samples
+
+
+def test_a_slip_already_on_its_way_becomes_the_reference():
+    """A slip between the reference (0.170) and the new target (0.131) is taken as the reference:
+    ramping from behind it would carry the gap along."""
+    c, v, w = _on_a_new_surface(0.15)
+    out = c.step(v, w)
+    assert out.slip_ref == pytest.approx(0.15) and c.slip_ref == pytest.approx(0.149)
+
+
+def test_estimated_knowledge_needs_a_gain_that_pulls_the_slip_back_from_above():
+    with pytest.raises(ScenarioError, match=r"controller.ablf.k_per_s: 100.0 is too weak for knowledge "
+                                            r"'estimated'.*k_per_s >= 2000 with k_b = 0.05"):
+        load_scenario("patches", ["controller.knowledge=estimated"])
+    load_scenario("patches", ["controller.knowledge=estimated", "controller.ablf.k_per_s=2000"])
+    with pytest.raises(ScenarioError, match="controller.estimator.max_slip: 0.3 must stay below ablf.k_a"):
+        load_scenario("patches", ["controller.knowledge=estimated", "controller.ablf.k_per_s=3000",
+                                  "controller.estimator.max_slip=0.3"])

@@ -123,6 +123,8 @@ def test_a_batch_asked_to_stop_ends_early_with_what_has_ended():
      "is not in the vectorised engine"),
     ([], "actuator.model: bldc is not in the vectorised engine"),
     (["actuator.model=ideal", "runway.segments=[{from_m: 10, tire: {}}]"], "runway.segments"),
+    (["actuator.model=ideal", "controller.knowledge=estimated", "controller.ablf.k_per_s=3000"],
+     "controller.knowledge: estimated is not in the vectorised engine"),
 ])
 def test_what_the_engine_does_not_model_is_refused_in_one_line(sets, key):
     with pytest.raises(ScenarioError, match=key):

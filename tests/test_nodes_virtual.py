@@ -44,13 +44,21 @@ def test_lockstep_nodes_on_virtual_bus_equal_sim(tmp_path):
     cycles = log.frames["PLANT_Speeds"]
     assert cycles == pytest.approx(sim["stop_time_s"] / scn.plant.frame_period_s, abs=2)
     assert log.frames["CONTROLLER_TorqueRef"] == cycles == log.frames["ACTUATOR_Feedback"]
+    # what ABLF believes, at its DBC cycle time (20 ms): the paper's lambda* 0.25 and mu* 0.6
+    assert log.frames["CONTROLLER_Diag"] == pytest.approx(cycles / 20, abs=2)
+    believed = log.trace["slip_ref"][20:]
+    assert believed.min() == believed.max() == pytest.approx(0.25, abs=1e-4)
 
 
 SENSORS = ("controller.sensors.wheel_speed_noise_sd_radps=0.2", "controller.sensors.noise_seed=4",
            "controller.sensors.latency_periods=2")
 
 
-@pytest.mark.parametrize("extra", [(), SENSORS], ids=["exact", "noise-and-latency"])
+ESTIMATED = ("controller.knowledge=estimated", "controller.ablf.k_per_s=3000", "initial.aircraft_speed_mps=20",
+             "initial.wheel_ground_speed_mps=20")
+
+
+@pytest.mark.parametrize("extra", [(), SENSORS, ESTIMATED], ids=["exact", "noise-and-latency", "estimated"])
 def test_lockstep_equals_sim_with_the_dbc_encoding_exactly(tmp_path, extra):
     """Lock-step is deterministic: its one difference from `sim` is that every value crossing the
     bus is DBC-encoded (1e-4 m/s, 1e-3 rad/s, 0.5 N*m). With that encoding, `sim` lands the same
@@ -58,7 +66,7 @@ def test_lockstep_equals_sim_with_the_dbc_encoding_exactly(tmp_path, extra):
     does a landing with wheel-speed noise and latency: the controller node draws the same noise."""
     scn, codec, results = land_on_virtual_bus(tmp_path / "bus.log", f"abs-hil-exact-{len(extra)}", extra)
     landing = run_landing(scn, codec=codec)
-    if extra:       # the sensors do change the landing
+    if extra:       # the sensors, or the estimate, do change the landing
         clean = run_landing(load_scenario(None, ["initial.aircraft_speed_mps=8", "initial.wheel_ground_speed_mps=8"]),
                             codec=codec)
         assert clean.trace["distance_m"][-1] != landing.trace["distance_m"][-1]
@@ -66,7 +74,9 @@ def test_lockstep_equals_sim_with_the_dbc_encoding_exactly(tmp_path, extra):
     assert results["plant"]["sim_time_s"] == landing.trace["time_s"][-1]
     assert results["plant"]["stop_distance_m"] == landing.trace["distance_m"][-1]
     exact = run_landing(scn)           # and the encoding moves the exact landing this little
-    assert landing.trace["distance_m"][-1] == pytest.approx(exact.trace["distance_m"][-1], rel=1e-3)
+    # (the estimate differentiates V, and its 1e-4 m/s steps move a 51 m landing by 0.15 %)
+    rel = 3e-3 if extra == ESTIMATED else 1e-3
+    assert landing.trace["distance_m"][-1] == pytest.approx(exact.trace["distance_m"][-1], rel=rel)
 
 
 def test_a_rejected_input_frame_is_annunciated_as_e2e_error(tmp_path):

@@ -116,3 +116,48 @@ def test_on_patches_known_keeps_out_of_deep_slip_far_better_than_fixed():
     known, fixed = (runs[k]["time_in_region_s"]["deep"] for k in ("known", "fixed"))
     assert known < 0.5 and fixed > 3.0
     assert runs["known"]["stop_distance_m"] < runs["fixed"]["stop_distance_m"]
+
+
+def _released_wheel_s(scn, speed_mps: float, slip_from: float, slip_to: float, mu: float) -> float:
+    """The least time any law needs to bring the slip down from slip_from to slip_to: with no brake
+    torque the wheel spins up at dw/dt = N_1 R mu / I, so slip falls at R^2 N_1 mu / (V I), eq. (5)."""
+    from plant_node import dynamics
+    forces = dynamics.aero_forces(scn.aero, speed_mps)
+    wheel_load_n = dynamics.main_gear_load_n(scn.aircraft, forces, mu) / scn.aircraft.main_wheel_count
+    rate = scn.wheel.radius_m ** 2 * wheel_load_n * mu / (speed_mps * scn.wheel.inertia_kgm2)
+    return (slip_from - slip_to) / rate
+
+
+@pytest.mark.slow
+def test_on_patches_estimated_lands_as_known_and_recovers_after_each_change():
+    """The issue's acceptance for 'estimated', ideal actuator, in process: it stops within 3 % of
+    'known'. After each change of surface the slip is back within 0.02 of the new lambda* within
+    0.5 s, with at most 0.2 s of deep slip. Except onto ice: there no law can do it. Released, the
+    wheel spins up on ice's mu 0.05 at only about 0.23 /s of slip at 47 m/s: 0.59 s from 0.17 to
+    0.035, 0.46 s of it above ice's k_c. There 'known' meets that bound within 0.05 s, and
+    'estimated' needs at most 0.15 s more than 'known'."""
+    from abs_hil.analysis.runways import BACK_WITHIN, transitions
+    from abs_hil.rig.runways import laws
+    runs = {}
+    for law in ("ablf-known", "ablf-estimated"):
+        scn = load_scenario("patches", ["actuator.model=ideal", *laws()[law]])
+        landing = run_landing(scn)
+        assert landing.stopped
+        runs[law] = (scn, landing.trace, transitions(landing.trace, scn))
+    (_, known, _), (scn, est, changes) = runs["ablf-known"], runs["ablf-estimated"]
+    assert est["distance_m"][-1] == pytest.approx(known["distance_m"][-1], rel=0.03)
+    assert len(changes) == 4
+    for law, (_, trace, crossed) in runs.items():
+        for c in crossed:
+            if c["lambda_star_to"] > 0.1:
+                assert c["back_s"] < 0.5 and c["deep_s"] <= 0.2, (law, c)
+    onto_ice = [next(c for c in crossed if c["lambda_star_to"] < 0.1) for _, _, crossed in runs.values()]
+    (known_ice, est_ice) = onto_ice
+    i = int(np.searchsorted(known["time_s"], known_ice["at_s"]))
+    v, slip, ice = known["aircraft_speed_mps"][i], known["slip"][i], known_ice["lambda_star_to"]
+    back = _released_wheel_s(scn, v, slip, ice + BACK_WITHIN, 0.05)
+    deep = _released_wheel_s(scn, v, slip, ice + scn.controller.ablf.k_b, 0.05)
+    assert 0.4 < deep < back < 0.7
+    assert known_ice["back_s"] == pytest.approx(back, abs=0.05)
+    assert known_ice["deep_s"] == pytest.approx(deep, abs=0.05)
+    assert est_ice["back_s"] < known_ice["back_s"] + 0.15 and est_ice["deep_s"] < known_ice["deep_s"] + 0.15

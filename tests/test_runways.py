@@ -5,6 +5,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 from abs_hil.analysis.runways import worst_code
 from abs_hil.rig.runways import laws, scenarios_for
 
@@ -14,11 +17,13 @@ SHORT = ["--set", "initial.aircraft_speed_mps=20", "--set", "initial.wheel_groun
 
 
 def test_the_laws_of_the_comparison():
-    assert list(laws()) == ["ablf-known", "ablf-fixed", "pbm", "threshold"]
+    assert list(laws()) == ["ablf-known", "ablf-fixed", "ablf-estimated", "pbm", "threshold"]
     plan = scenarios_for(["wet", "patches"], [])
-    fixed, known = plan["wet"]["ablf-fixed"], plan["wet"]["ablf-known"]
-    # fixed: the paper's eq. (7) whatever the runway; known: the runway's own curve
-    assert (fixed.controller.model.tire.model, fixed.controller.model.tire.optimal_slip) == ("paper", 0.25)
+    fixed, known, estimated = (plan["wet"][f"ablf-{k}"] for k in ("fixed", "known", "estimated"))
+    # fixed: the paper's eq. (7) whatever the runway; estimated: starting from it; known: the runway's own curve
+    for scn in (fixed, estimated):
+        assert (scn.controller.model.tire.model, scn.controller.model.tire.optimal_slip) == ("paper", 0.25)
+    assert estimated.controller.knowledge == "estimated" and estimated.controller.ablf.k_per_s == 3000.0
     assert known.controller.model.tire.optimal_slip == known.tire.optimal_slip != 0.25
     assert len(plan["patches"]["ablf-known"].controller.model.runway.segments) == 4
     assert plan["patches"]["threshold"].controller.type.endswith("threshold_abs.py:ThresholdAbs")
@@ -37,7 +42,8 @@ def test_compare_across_runways_in_process(tmp_path):
         assert rows["ablf-known"]["slip_rmse_after_1s"] < 0.02
         assert (out / "figures" / f"slip_{rw}.png").is_file()
     table = (out / "runways.md").read_text()
-    assert table.count("| dry |") == 4 and table.count("| snow |") == 4
+    assert table.count("| dry |") == 5 and table.count("| snow |") == 5
+    assert result["transitions"] == {}      # one surface each
     assert proc.stdout == table
 
 
@@ -45,3 +51,23 @@ def test_a_landing_that_does_not_stop_is_a_result_and_a_failure_is_not():
     ok = {"rw": {"a": ({}, 0, Path()), "b": ({}, 1, Path())}}
     assert worst_code(ok) == 0
     assert worst_code({"rw": {"a": ({}, 1, Path()), "b": ({}, 5, Path())}}) == 5
+
+
+def test_transitions_by_hand():
+    """A trace over two changes of surface (patches at 120 m and 220 m, here all but the first two
+    cut): back within 0.02 of the new lambda* 0.3 s after the first; deep slip (above the new
+    lambda* + k_b) for 0.2 s; never back after the second."""
+    from abs_hil.analysis.runways import transitions
+    from abs_hil.analysis.summary import lambda_star_along
+    from abs_hil.config.scenario import load_scenario
+    scn = load_scenario("patches")
+    t = np.arange(0.0, 2.0, 0.1)
+    x = np.where(t < 0.95, 100.0, np.where(t < 1.45, 150.0, 230.0))     # dry, wet from 1.0 s, dry from 1.5 s
+    wet = lambda_star_along(scn, np.array([150.0]))[0]
+    slip = np.where(t < 0.95, 0.17, np.where(t < 1.15, wet + 0.06, np.where(t < 1.25, wet + 0.03, wet)))
+    slip = np.where(t > 1.45, 0.05, slip)
+    got = transitions({"time_s": t, "slip": slip, "distance_m": x}, scn)
+    assert [round(c["at_s"], 6) for c in got] == [1.0, 1.5]
+    assert got[0]["lambda_star_to"] == pytest.approx(wet) and got[0]["back_s"] == pytest.approx(0.3)
+    assert got[0]["deep_s"] == pytest.approx(0.2)
+    assert got[1]["back_s"] is None and got[1]["deep_s"] == 0.0

@@ -17,6 +17,29 @@ from abs_hil.config.scenario import from_mapping
 COLUMNS = ("stop_time_s", "stop_distance_m", "max_slip_after_1s", "deep_s", "slip_rmse_after_1s")
 
 
+BACK_WITHIN = 0.02     # a transition's slip is back once within this of the new surface's lambda*
+
+
+def transitions(trace: Mapping[str, np.ndarray], scn) -> list[dict]:
+    """Each change of surface the landing crossed: where and when, lambda* before and after, how long
+    until the slip first came within BACK_WITHIN of the new lambda* (None: never on that surface),
+    and the deep slip (above the new k_c) until the next change or the stop."""
+    from abs_hil.analysis.summary import region_times_s
+    t, slip, x = (np.asarray(trace[c], dtype=float) for c in ("time_s", "slip", "distance_m"))
+    lam = lambda_star_along(scn, x)
+    k_b = scn.controller.ablf.k_b
+    starts = np.flatnonzero(np.diff(lam)) + 1
+    out = []
+    for j, i in enumerate(starts):
+        end = starts[j + 1] if j + 1 < len(starts) else len(t)
+        near = np.flatnonzero(np.abs(slip[i:end] - lam[i:end]) < BACK_WITHIN)
+        deep = region_times_s(t[i:end], slip[i:end], lam[i:end], lam[i:end] + k_b)["deep"]
+        out.append({"at_m": float(x[i]), "at_s": float(t[i]), "lambda_star_from": float(lam[i - 1]),
+                    "lambda_star_to": float(lam[i]), "back_s": float(t[i + near[0]] - t[i]) if near.size else None,
+                    "deep_s": float(deep)})
+    return out
+
+
 def row_of(summary: Mapping, code: int) -> dict:
     return {"stopped": bool(summary.get("stopped")), "exit_code": code,
             "stop_time_s": summary.get("stop_time_s"), "stop_distance_m": summary.get("stop_distance_m"),
@@ -43,6 +66,10 @@ def slip_figure(runway: str, run_dirs: Mapping[str, Path], out_dir: Path) -> Pat
                 label=law if stopped else f"{law} (not stopped by {x[-1]:.0f} m)")
         if stopped:
             x_max = max(x_max, float(x[-1]))
+        if run.summary.get("scenario", {}).get("controller", {}).get("knowledge") == "estimated" \
+                and "slip_ref" in run.trace:
+            ax.plot(x, run.trace["slip_ref"], color=color, linewidth=0.8, linestyle=":",
+                    label=f"{law}: its slip reference (estimate + dither)")
         if not lam_drawn:
             scn = from_mapping(run.summary["scenario"])
             grid = np.linspace(0.0, float(x[-1]), 2001)
@@ -54,6 +81,11 @@ def slip_figure(runway: str, run_dirs: Mapping[str, Path], out_dir: Path) -> Pat
     ax.legend(loc="upper right", fontsize=8)
     out_dir.mkdir(parents=True, exist_ok=True)
     return save_figure(fig, out_dir, f"slip_{runway}")
+
+
+def _transitions_of(run_dir: Path) -> list[dict]:
+    run = load_run(run_dir)
+    return transitions(run.trace, from_mapping(run.summary["scenario"]))
 
 
 def _cell(v, fmt: str) -> str:
@@ -69,7 +101,6 @@ def report(results: Mapping[str, Mapping[str, tuple[dict, int, Path]]], root: Pa
     stamped = stamp()
     result = {"stamp": stamped, "source": ", ".join(sorted(str(s) for s in sources)), "runways": table,
               "figures": figures}
-    write_json(root / "runways.json", result)
     lines = ["# Every law on every runway", "", stamp_line(stamped), "",
              f"Landings: {result['source']}. Slip RMSE and max slip after the first second; the RMSE is "
              "against the lambda* of the surface under the wheel. Deep slip: time above k_c = lambda* + k_b.",
@@ -80,6 +111,21 @@ def report(results: Mapping[str, Mapping[str, tuple[dict, int, Path]]], root: Pa
             lines.append(f"| {rw} | {law} | {'yes' if r['stopped'] else 'NO'} | {_cell(r['stop_time_s'], '.2f')} s | "
                          f"{_cell(r['stop_distance_m'], '.1f')} m | {_cell(r['max_slip_after_1s'], '.3f')} | "
                          f"{_cell(r['deep_s'], '.2f')} s | {_cell(r['slip_rmse_after_1s'], '.4f')} |")
+    crossed = {rw: {law: _transitions_of(d) for law, (_, _, d) in laws.items() if (Path(d) / "trace.csv").is_file()}
+               for rw, laws in results.items()}
+    changed = {rw: laws for rw, laws in crossed.items() if any(laws.values())}
+    result["transitions"] = changed
+    write_json(root / "runways.json", result)
+    for rw, by_law in changed.items():
+        most = max(by_law.values(), key=len)     # a landing that stopped short crossed fewer
+        lines += ["", f"Changes of surface on {rw}: time until the slip is first within {BACK_WITHIN} of the new "
+                  "lambda*, and the deep slip until the next change.", "",
+                  "| law | " + " | ".join(f"{c['at_m']:.0f} m: {c['lambda_star_from']:.3f} -> {c['lambda_star_to']:.3f}"
+                                          for c in most) + " |",
+                  "|---|" + "---|" * len(most)]
+        for law, changes in by_law.items():
+            lines.append(f"| {law} | " + " | ".join(
+                f"back {_cell(c['back_s'], '.2f')} s, deep {c['deep_s']:.2f} s" for c in changes) + " |")
     lines += [""] + [f"![{rw}](figures/{Path(p).name})" for rw, p in figures.items()]
     (root / "runways.md").write_text("\n".join(lines) + "\n")
     return result

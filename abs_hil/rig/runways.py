@@ -3,6 +3,7 @@
 Each runway is a scenario (a name under scenarios/ or a path). On each, the same landing with:
   ablf-known   ABLF told the curve under the wheel (the paper's assumption, an upper bound);
   ablf-fixed   ABLF with the paper's eq. (7), lambda* 0.25 and mu* 0.6, whatever the runway;
+  ablf-estimated  ABLF estimating lambda* and mu* online from there (controller_node/estimator.py), k = 3000;
   pbm          the PBM baseline (it uses no friction model);
   threshold    examples/threshold_abs.py, a bang-bang slip-threshold law loaded by controller.type.
 Over the bus (one time scale for the whole set, calibrated once) or in process (`--sim`).
@@ -22,12 +23,20 @@ log = logging.getLogger(__name__)
 EXAMPLE_LAW = Path(__file__).resolve().parents[2] / "examples" / "threshold_abs.py"
 
 
+# The paper's curve, eq. (7) with lambda* 0.25 and mu* 0.6: what 'fixed' keeps and 'estimated' starts from.
+PAPER_GUESS = ("controller.model.tire.model=paper", "controller.model.tire.mu_star=0.6",
+               "controller.model.tire.lambda_star=0.25", "controller.model.tire.mu_scale=1.0")
+# 'estimated' needs law (27) to pull a slip above its reference back faster than the paper's k = 100
+# does (controller_node/params.py, MIN_ESTIMATED_RATE_PER_S): k*k_b^2 = 7.5 /s (docs/runways.md).
+ESTIMATED_K_PER_S = 3000.0
+
+
 def laws() -> dict[str, list[str]]:
     out = {
         "ablf-known": ["controller.type=ablf", "controller.knowledge=known"],
-        "ablf-fixed": ["controller.type=ablf", "controller.knowledge=fixed", "controller.model.tire.model=paper",
-                       "controller.model.tire.mu_star=0.6", "controller.model.tire.lambda_star=0.25",
-                       "controller.model.tire.mu_scale=1.0"],
+        "ablf-fixed": ["controller.type=ablf", "controller.knowledge=fixed", *PAPER_GUESS],
+        "ablf-estimated": ["controller.type=ablf", "controller.knowledge=estimated", *PAPER_GUESS,
+                           f"controller.ablf.k_per_s={ESTIMATED_K_PER_S}"],
         "pbm": ["controller.type=pbm"],
     }
     if EXAMPLE_LAW.is_file():
