@@ -108,7 +108,7 @@ class ControllerModel:
 BUILT_IN_LAWS = ("ablf", "pbm", "off")
 # With the paper's k = 100, law (27) corrects a slip above its reference at k*k_b^2 = 0.25 /s: with
 # an estimated friction model the slip settles above the reference and the landing creeps on at
-# low speed (docs/runways.md). 5 /s is k = 2000 at k_b = 0.05.
+# low speed (docs/knowledge.md). 5 /s is k = 2000 at k_b = 0.05.
 MIN_ESTIMATED_RATE_PER_S = 5.0
 
 
@@ -142,7 +142,7 @@ class ControllerParams:
                 f"{path}.ablf.k_per_s: {self.ablf.k_per_s} is too weak for knowledge 'estimated': law (27) pulls "
                 f"a slip above its reference back at k*k_b^2 = {self.ablf.k_per_s * self.ablf.k_b ** 2:g} /s, and "
                 f"an estimate needs at least {MIN_ESTIMATED_RATE_PER_S:g} /s (k_per_s >= "
-                f"{MIN_ESTIMATED_RATE_PER_S / self.ablf.k_b ** 2:g} with k_b = {self.ablf.k_b:g}; docs/runways.md)")
+                f"{MIN_ESTIMATED_RATE_PER_S / self.ablf.k_b ** 2:g} with k_b = {self.ablf.k_b:g}; docs/knowledge.md)")
         if self.knowledge == "estimated" and self.estimator.max_slip >= self.ablf.k_a:
             raise ScenarioError(f"{path}.estimator.max_slip: {self.estimator.max_slip} must stay below "
                                 f"ablf.k_a = {self.ablf.k_a}, or slip 0 can leave the barrier")

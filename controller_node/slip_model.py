@@ -23,13 +23,10 @@ class SlipModel:
         return w.radius_m / (speed_mps * w.inertia_kgm2)
 
     def f(self, speed_mps: float, wheel_radps: float) -> float:
-        """f(x) of eq. (10) with N_1 per wheel and the clamped slip of eq. (6), mu from the model's curve."""
-        slip = dynamics.slip_ratio(speed_mps, self.model.wheel.radius_m * wheel_radps)
-        return self.f_at(speed_mps, wheel_radps, slip, self.friction.mu(slip))
-
-    def f_at(self, speed_mps: float, wheel_radps: float, slip: float, mu: float) -> float:
-        """f(x) of eq. (10) at a given slip and friction coefficient."""
+        """f(x) of eq. (10) with N_1 per wheel and the clamped slip of eq. (6)."""
         m = self.model
+        slip = dynamics.slip_ratio(speed_mps, m.wheel.radius_m * wheel_radps)
+        mu = self.friction.mu(slip)
         forces = dynamics.aero_forces(m.aero, speed_mps)
         load = dynamics.main_gear_load_n(m.aircraft, forces, mu)
         dv = dynamics.aircraft_accel_mps2(m.aircraft, forces, mu, load)

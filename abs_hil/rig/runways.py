@@ -27,7 +27,7 @@ EXAMPLE_LAW = Path(__file__).resolve().parents[2] / "examples" / "threshold_abs.
 PAPER_GUESS = ("controller.model.tire.model=paper", "controller.model.tire.mu_star=0.6",
                "controller.model.tire.lambda_star=0.25", "controller.model.tire.mu_scale=1.0")
 # 'estimated' needs law (27) to pull a slip above its reference back faster than the paper's k = 100
-# does (controller_node/params.py, MIN_ESTIMATED_RATE_PER_S): k*k_b^2 = 7.5 /s (docs/runways.md).
+# does (controller_node/params.py, MIN_ESTIMATED_RATE_PER_S): k*k_b^2 = 7.5 /s (docs/knowledge.md).
 ESTIMATED_K_PER_S = 3000.0
 
 
