@@ -8,10 +8,10 @@ from typing import Mapping
 
 import numpy as np
 
-from abs_hil.analysis.figures import load_run, new_figure, save_figure
+from abs_hil.analysis.figures import Run, load_run, new_figure, save_figure
 from abs_hil.analysis.runfolder import write_json
 from abs_hil.analysis.stamp import stamp, stamp_line
-from abs_hil.analysis.summary import lambda_star_along
+from abs_hil.analysis.summary import lambda_star_along, region_times_s
 from abs_hil.config.scenario import from_mapping
 
 COLUMNS = ("stop_time_s", "stop_distance_m", "max_slip_after_1s", "deep_s", "slip_rmse_after_1s")
@@ -24,7 +24,6 @@ def transitions(trace: Mapping[str, np.ndarray], scn) -> list[dict]:
     """Each change of surface the landing crossed: where and when, lambda* before and after, how long
     until the slip first came within BACK_WITHIN of the new lambda* (None: never on that surface),
     and the deep slip (above the new k_c) until the next change or the stop."""
-    from abs_hil.analysis.summary import region_times_s
     t, slip, x = (np.asarray(trace[c], dtype=float) for c in ("time_s", "slip", "distance_m"))
     lam = lambda_star_along(scn, x)
     k_b = scn.controller.ablf.k_b
@@ -49,15 +48,15 @@ def row_of(summary: Mapping, code: int) -> dict:
             "realtime_held": summary.get("realtime_held"), "source": summary.get("source")}
 
 
-def slip_figure(runway: str, run_dirs: Mapping[str, Path], out_dir: Path) -> Path:
+def slip_figure(runway: str, runs: Mapping[str, Run | None], out_dir: Path) -> Path:
     """Slip of every law on one runway against the distance from touchdown (where the surfaces
-    change), with the true lambda* under the wheel."""
+    change), with the true lambda* under the wheel. A law whose run left no trace (None) keeps its
+    colour but draws nothing."""
     fig, ax = new_figure(f"Wheel slip on {runway}", "distance from touchdown [m]", "wheel slip ratio λ [-]")
     lam_drawn, x_max = False, 0.0
-    for (law, run_dir), color in zip(run_dirs.items(), [f"C{i}" for i in range(len(run_dirs))]):
-        if not (Path(run_dir) / "trace.csv").is_file():
+    for (law, run), color in zip(runs.items(), [f"C{i}" for i in range(len(runs))]):
+        if run is None:
             continue
-        run = load_run(run_dir)
         x, slip = run.trace["distance_m"], run.trace["slip"]
         if not len(x):
             continue
@@ -83,11 +82,6 @@ def slip_figure(runway: str, run_dirs: Mapping[str, Path], out_dir: Path) -> Pat
     return save_figure(fig, out_dir, f"slip_{runway}")
 
 
-def _transitions_of(run_dir: Path) -> list[dict]:
-    run = load_run(run_dir)
-    return transitions(run.trace, from_mapping(run.summary["scenario"]))
-
-
 def _cell(v, fmt: str) -> str:
     return "-" if v is None else format(v, fmt)
 
@@ -95,8 +89,10 @@ def _cell(v, fmt: str) -> str:
 def report(results: Mapping[str, Mapping[str, tuple[dict, int, Path]]], root: Path) -> dict:
     """runways.json, runways.md and one figure per runway in `root`."""
     table = {rw: {law: row_of(s, code) for law, (s, code, _) in laws.items()} for rw, laws in results.items()}
-    figures = {rw: str(slip_figure(rw, {law: d for law, (_, _, d) in laws.items()}, root / "figures"))
-               for rw, laws in results.items()}
+    # each run folder read once, for its figure and its changes of surface
+    runs = {rw: {law: load_run(d) if (Path(d) / "trace.csv").is_file() else None for law, (_, _, d) in laws.items()}
+            for rw, laws in results.items()}
+    figures = {rw: str(slip_figure(rw, by_law, root / "figures")) for rw, by_law in runs.items()}
     sources = {r["source"] for laws in table.values() for r in laws.values()}
     stamped = stamp()
     result = {"stamp": stamped, "source": ", ".join(sorted(str(s) for s in sources)), "runways": table,
@@ -111,8 +107,9 @@ def report(results: Mapping[str, Mapping[str, tuple[dict, int, Path]]], root: Pa
             lines.append(f"| {rw} | {law} | {'yes' if r['stopped'] else 'NO'} | {_cell(r['stop_time_s'], '.2f')} s | "
                          f"{_cell(r['stop_distance_m'], '.1f')} m | {_cell(r['max_slip_after_1s'], '.3f')} | "
                          f"{_cell(r['deep_s'], '.2f')} s | {_cell(r['slip_rmse_after_1s'], '.4f')} |")
-    crossed = {rw: {law: _transitions_of(d) for law, (_, _, d) in laws.items() if (Path(d) / "trace.csv").is_file()}
-               for rw, laws in results.items()}
+    crossed = {rw: {law: transitions(run.trace, from_mapping(run.summary["scenario"]))
+                    for law, run in by_law.items() if run is not None}
+               for rw, by_law in runs.items()}
     changed = {rw: laws for rw, laws in crossed.items() if any(laws.values())}
     result["transitions"] = changed
     write_json(root / "runways.json", result)
