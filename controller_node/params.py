@@ -137,15 +137,8 @@ class ControllerParams:
         if self.type not in BUILT_IN_LAWS:
             from .law import make_external_law  # imports the law, and builds it once: its own checks
             make_external_law(self, 0.1, self.period_s)
-        if self.knowledge == "estimated" and self.ablf.k_per_s * self.ablf.k_b ** 2 < MIN_ESTIMATED_RATE_PER_S:
-            raise ScenarioError(
-                f"{path}.ablf.k_per_s: {self.ablf.k_per_s} is too weak for knowledge 'estimated': law (27) pulls "
-                f"a slip above its reference back at k*k_b^2 = {self.ablf.k_per_s * self.ablf.k_b ** 2:g} /s, and "
-                f"an estimate needs at least {MIN_ESTIMATED_RATE_PER_S:g} /s (k_per_s >= "
-                f"{MIN_ESTIMATED_RATE_PER_S / self.ablf.k_b ** 2:g} with k_b = {self.ablf.k_b:g}; docs/knowledge.md)")
-        if self.knowledge == "estimated" and self.estimator.max_slip >= self.ablf.k_a:
-            raise ScenarioError(f"{path}.estimator.max_slip: {self.estimator.max_slip} must stay below "
-                                f"ablf.k_a = {self.ablf.k_a}, or slip 0 can leave the barrier")
+        if self.knowledge == "estimated":
+            self._check_estimated(path)
         tires = [self.model.tire] + ([seg.tire for seg in self.model.runway.segments]
                                      if self.knowledge == "known" else [])
         for tire in tires:      # every lambda* the law will target
@@ -155,3 +148,15 @@ class ControllerParams:
                                     "or the initial slip 0 lies outside the barrier")
             if lam + self.ablf.k_b >= 1.0:
                 raise ScenarioError(f"{path}.ablf.k_b: lambda* + k_b = {lam + self.ablf.k_b} must stay below 1")
+
+    def _check_estimated(self, path: str) -> None:
+        a, rate = self.ablf, self.ablf.k_per_s * self.ablf.k_b ** 2
+        if rate < MIN_ESTIMATED_RATE_PER_S:
+            raise ScenarioError(
+                f"{path}.ablf.k_per_s: {a.k_per_s} is too weak for knowledge 'estimated': law (27) pulls "
+                f"a slip above its reference back at k*k_b^2 = {rate:g} /s, and "
+                f"an estimate needs at least {MIN_ESTIMATED_RATE_PER_S:g} /s (k_per_s >= "
+                f"{MIN_ESTIMATED_RATE_PER_S / a.k_b ** 2:g} with k_b = {a.k_b:g}; docs/knowledge.md)")
+        if self.estimator.max_slip >= a.k_a:
+            raise ScenarioError(f"{path}.estimator.max_slip: {self.estimator.max_slip} must stay below "
+                                f"ablf.k_a = {a.k_a}, or slip 0 can leave the barrier")
