@@ -53,15 +53,32 @@ class BurckhardtFriction:
 
 class Runway:
     """The friction curve at each distance from touchdown: `tire`, then each segment's from its
-    `from_m` on (runway.segments)."""
+    `from_m` on (runway.segments), on one half of the runway (`side` left or right: the segments of
+    that side and of both), or as one channel sees it (`side` None): where the halves differ, the
+    half with the lower peak friction, under the slowest wheel that the plant reports. `mu_scale`
+    scales every curve (a worn tyre)."""
 
-    def __init__(self, tire: TireParams, runway: RunwayParams | None = None):
+    def __init__(self, tire: TireParams, runway: RunwayParams | None = None, side: str | None = None,
+                 mu_scale: float = 1.0):
         segments = runway.segments if runway is not None else ()
-        self.starts_m = [0.0] + [seg.from_m for seg in segments]
-        self.curves = [make_friction(tire)] + [make_friction(seg.tire) for seg in segments]
+        if side is None and not any(seg.side != "both" for seg in segments):
+            side = "left"       # both halves alike: either
+        if side is None:
+            left, right = _profile(tire, segments, "left", mu_scale), _profile(tire, segments, "right", mu_scale)
+            starts = sorted(set(left[0]) | set(right[0]))
+            self.starts_m: list[float] = []
+            self.curves: list[FrictionCurve] = []
+            for at in starts:
+                a, b = (p[1][bisect.bisect_right(p[0], at) - 1] for p in (left, right))
+                curve = b if b.mu_star < a.mu_star else a
+                if not self.curves or curve is not self.curves[-1]:
+                    self.starts_m.append(at)
+                    self.curves.append(curve)
+        else:
+            self.starts_m, self.curves = _profile(tire, segments, side, mu_scale)
 
     def index_at(self, distance_m: float) -> int:
-        return bisect.bisect_right(self.starts_m, distance_m) - 1
+        return max(bisect.bisect_right(self.starts_m, distance_m) - 1, 0)
 
     def next_start_m(self, index: int) -> float:
         """Where the surface after segment `index` begins (inf after the last)."""
@@ -73,9 +90,27 @@ class Runway:
         return np.asarray([c.lambda_star for c in self.curves])[np.clip(idx, 0, None)]
 
 
-def make_friction(tire: TireParams) -> FrictionCurve:
+def _profile(tire: TireParams, segments, side: str, mu_scale: float) -> tuple[list[float], list[FrictionCurve]]:
+    """(starts, curves) along one half: `tire` from touchdown, then the segments of that half and of
+    both; a segment of one half at 0 m replaces `tire` there."""
+    starts: list[float] = [0.0]
+    curves = [make_friction(tire, mu_scale)]
+    for seg in segments:
+        if seg.side not in ("both", side):
+            continue
+        if seg.from_m == starts[-1]:
+            curves[-1] = make_friction(seg.tire, mu_scale)
+        else:
+            starts.append(seg.from_m)
+            curves.append(make_friction(seg.tire, mu_scale))
+    return starts, curves
+
+
+def make_friction(tire: TireParams, mu_scale: float = 1.0) -> FrictionCurve:
+    """The curve of `tire`, its mu times `mu_scale` as well (a wheel's worn tyre; 1: exactly `tire`'s)."""
+    scale = tire.mu_scale if mu_scale == 1.0 else tire.mu_scale * mu_scale
     if tire.model == "paper":
-        return PaperFriction(tire.mu_scale * tire.mu_star, tire.lambda_star)
+        return PaperFriction(scale * tire.mu_star, tire.lambda_star)
     if tire.model == "burckhardt":
-        return BurckhardtFriction(*BURCKHARDT[tire.surface], scale=tire.mu_scale)
+        return BurckhardtFriction(*BURCKHARDT[tire.surface], scale=scale)
     raise ValueError(f"tire.model: unknown friction curve {tire.model!r}")

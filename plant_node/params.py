@@ -1,4 +1,6 @@
-"""Parameters of the aircraft landing model (paper Tables 1-2 and Section 5)."""
+"""Parameters of the aircraft landing model (paper Tables 1-2 and Section 5), and of the aircraft on
+its gear around it (docs/aircraft.md): the braked main wheels on a left and a right gear, lateral and
+yaw motion, nose-wheel steering with its pilot, crosswind and brake heat."""
 
 from __future__ import annotations
 
@@ -11,15 +13,44 @@ from .surfaces import BURCKHARDT, burckhardt_peak
 
 @dataclass(frozen=True)
 class AircraftParams:
-    """Rigid aircraft and gear geometry (Table 1)."""
+    """Rigid aircraft and gear geometry (Table 1), and the main gears' wheels (docs/aircraft.md)."""
     mass_kg: float = param(15000.0, gt=0, doc="aircraft mass m (Table 1: 15 t)")
     gravity_mps2: float = param(9.8, gt=0, doc="gravity acceleration g_a")
-    main_wheel_count: int = param(4, ge=1, doc="number of main wheels n, all braked alike")
+    main_wheel_count: int = param(4, ge=1, doc="number of braked main wheels n; without aircraft.wheels, "
+                                  "half on each main gear, identical")
+    wheels: tuple[MainWheelSpec, ...] = param((), doc="[{gear, offset_m, tire, mu_scale, "
+                                              "cornering_stiffness_per_rad}, ...] one per braked main wheel "
+                                              "(as many as main_wheel_count), numbered 1.. in this order; "
+                                              "empty = main_wheel_count identical wheels, left outboard to "
+                                              "right outboard")
+    main_gear_track_m: float = param(4.0, gt=0, le=30.0, doc="lateral distance between the two main gears' "
+                                     "centrelines (chosen for a 15 t twin jet; docs/aircraft.md)")
+    wheel_spacing_m: float = param(0.6, ge=0, le=5.0, doc="lateral distance between neighbouring wheels of one "
+                                   "main gear (chosen; docs/aircraft.md)")
+    yaw_inertia_kgm2: float = param(1.2e6, gt=0, doc="yaw moment of inertia I_z about the CG (an estimate: m k^2 "
+                                    "with a radius of gyration k = 9 m; docs/aircraft.md)")
     cg_height_m: float = param(2.82, ge=0, doc="centre-of-gravity height h_c")
     chute_arm_m: float = param(0.8, doc="parachute drag line to CG, h_s")
     engine_arm_m: float = param(0.23, doc="engine thrust line to CG, h_t")
     main_gear_arm_m: float = param(1.52, gt=0, doc="main wheel to CG, a")
     nose_gear_arm_m: float = param(7.67, gt=0, doc="front wheel to CG, b")
+
+    def check(self, path: str) -> None:
+        if self.wheels:
+            if len(self.wheels) != self.main_wheel_count:
+                raise ScenarioError(f"{path}.wheels: {len(self.wheels)} wheels listed, but {path}.main_wheel_count "
+                                    f"is {self.main_wheel_count}: set both")
+            gears = {w.gear for w in self.wheels}
+            for gear in GEARS:
+                if gear not in gears:
+                    raise ScenarioError(f"{path}.wheels: no wheel on the {gear} main gear (each gear needs one)")
+        elif self.main_wheel_count % 2:
+            raise ScenarioError(f"{path}.main_wheel_count: {self.main_wheel_count} wheels cannot be split evenly "
+                                f"between the two main gears: list them in {path}.wheels")
+        if self.main_gear_track_m <= (self.main_wheel_count // 2 - 1) * self.wheel_spacing_m and not self.wheels:
+            raise ScenarioError(f"{path}.wheel_spacing_m: the wheels of one gear ({self.main_wheel_count // 2}, "
+                                f"{self.wheel_spacing_m} m apart) overlap the other gear's "
+                                f"(main_gear_track_m = {self.main_gear_track_m})")
 
 
 @dataclass(frozen=True)
@@ -34,14 +65,25 @@ class AeroParams:
     chute_area_m2: float = param(7.5, ge=0, doc="S_sx")
     engine_idle_thrust_n: float = param(553.0, doc="T_0_ini, idle thrust at V = 0")
     engine_speed_coeff_n_per_mps: float = param(1.1, doc="k_t in T_0 = T_0_ini + k_t*V")
+    side_force_coeff_per_rad: float = param(-0.96, le=0, doc="C_Y_beta, side force per radian of sideslip on "
+                                            "lift_area_m2 (Boeing 747 in powered approach, Heffley et al.; "
+                                            "docs/aircraft.md)")
+    yaw_moment_coeff_per_rad: float = param(0.15, ge=0, doc="C_n_beta, yaw moment per radian of sideslip on "
+                                            "lift_area_m2 * reference_span_m, weathercock (same source)")
+    reference_span_m: float = param(20.0, gt=0, doc="b_ref of C_n_beta: the wing span (chosen for a 55.6 m^2 "
+                                    "wing, aspect ratio 7.2)")
 
 
 @dataclass(frozen=True)
 class WheelParams:
-    """One main wheel (Section 5.2)."""
+    """One main wheel (Section 5.2), and its tyre's cornering stiffness."""
     inertia_kgm2: float = param(12.0, gt=0, doc="wheel inertia I")
     radius_m: float = param(0.3, gt=0, doc="rolling radius R_g")
     viscous_drag_nms_per_rad: float = param(0.01, ge=0, doc="drag torque coefficient B")
+    cornering_stiffness_per_rad: float = param(4.0, gt=0, le=50.0, doc="main tyre's side force per unit vertical "
+                                               "load per radian of slip angle, before the friction ellipse (chosen: "
+                                               "the peak near 8-10 deg of yaw, NASA's aircraft-tyre tests; "
+                                               "docs/aircraft.md)")
 
 
 @dataclass(frozen=True)
@@ -72,26 +114,71 @@ class TireParams:
         return self.mu_scale * base
 
 
+GEARS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class MainWheelSpec:
+    """One braked main wheel of `aircraft.wheels`: its gear, where it sits on it, and what differs
+    from the others (a worn tyre, its own cornering stiffness)."""
+    gear: str = param("", doc="the main gear it is on: left or right")
+    offset_m: float | None = param(None, doc="lateral offset from its gear's centreline, positive outboard; "
+                                   "unset: its gear's wheels spaced evenly by aircraft.wheel_spacing_m about the "
+                                   "centreline, in list order from outboard (left) or inboard (right)")
+    tire: TireParams | None = param(None, doc="this wheel's friction curve where the runway has no segment "
+                                    "under it (replaces `tire` for this wheel); unset: `tire`")
+    mu_scale: float = param(1.0, gt=0, le=2.0, doc="this wheel's mu times this on every surface (a worn tyre: "
+                            "below 1)")
+    cornering_stiffness_per_rad: float | None = param(None, gt=0, doc="this tyre's cornering stiffness per "
+                                                      "unit load; unset: wheel.cornering_stiffness_per_rad")
+
+    def check(self, path: str) -> None:
+        if self.gear not in GEARS:
+            what = "no gear" if not self.gear else f"a gear that does not exist ({self.gear!r})"
+            raise ScenarioError(f"{path}.gear: a braked main wheel on {what}: must be one of "
+                                f"{', '.join(GEARS)}")
+
+
+SIDES = ("both", "left", "right")
+
+
 @dataclass(frozen=True)
 class RunwaySegment:
-    """From `from_m` on (distance travelled since touchdown), the runway is this surface."""
+    """From `from_m` on (distance travelled since touchdown), the runway is this surface: across its
+    whole width, or on its left or right half only."""
     from_m: float = param(0.0, ge=0, doc="distance from touchdown where the surface begins")
     tire: TireParams = param(default_factory=TireParams, doc="the friction curve from there on")
+    side: str = param("both", choices=SIDES, doc="where across the runway: both halves, or the left or the "
+                      "right half (seen from the aircraft landing; a wheel takes the half it is on)")
 
 
 @dataclass(frozen=True)
 class RunwayParams:
-    """Surface changes along the runway; before the first segment the surface is `tire`."""
-    segments: tuple[RunwaySegment, ...] = param((), doc="[{from_m, tire: {model, surface, ...}}, ...] in order "
-                                                "of distance; empty = `tire` all the way")
+    """Surface changes along the runway; before the first segment the surface is `tire`. A segment on
+    one side changes that half only; `both` changes both."""
+    segments: tuple[RunwaySegment, ...] = param((), doc="[{from_m, tire: {model, surface, ...}, side}, ...] in "
+                                                "order of distance on each half; empty = `tire` all the way")
+    width_m: float = param(45.0, gt=0, le=200.0, doc="paved width, centred on the centreline: a wheel beyond "
+                           "width_m / 2 is a runway excursion (45 m: ICAO Annex 14's width for code 4 runways)")
 
     def check(self, path: str) -> None:
-        last = 0.0
+        last = {"left": 0.0, "right": 0.0}
+        where = {"left": "touchdown (0 m)", "right": "touchdown (0 m)"}
         for i, seg in enumerate(self.segments):
-            if seg.from_m <= last:
-                where = f"segments[{i - 1}] at {last:g} m" if i else "touchdown (0 m)"
-                raise ScenarioError(f"{path}.segments[{i}].from_m: {seg.from_m:g} must lie beyond {where}")
-            last = seg.from_m
+            halves = ("left", "right") if seg.side == "both" else (seg.side,)
+            # A surface of one half may start at touchdown (that half's own touchdown surface); a
+            # segment across both halves at 0 m would only repeat `tire`.
+            for half in halves:
+                first = where[half] == "touchdown (0 m)"
+                if seg.from_m < last[half] or (seg.from_m == last[half] and not (first and seg.side != "both")):
+                    raise ScenarioError(f"{path}.segments[{i}].from_m: {seg.from_m:g} must lie beyond {where[half]}")
+            for half in halves:
+                last[half], where[half] = seg.from_m, f"segments[{i}] at {seg.from_m:g} m"
+
+    @property
+    def sided(self) -> bool:
+        """Whether any segment covers one half only (the two halves can then differ)."""
+        return any(seg.side != "both" for seg in self.segments)
 
 
 @dataclass(frozen=True)
@@ -101,6 +188,10 @@ class PlantParams:
     frame_period_s: float = param(1e-3, gt=0, doc="plant cycle: speed frames and torque sampling")
     stop_speed_mps: float = param(0.1, gt=0, doc="braking (ABS) ends below this aircraft speed")
     max_time_s: float = param(120.0, gt=0, doc="a landing that has not stopped by then is aborted")
+    symmetric_shortcut: bool = param(True, doc="a symmetric aircraft (identical mirror-placed wheels, a runway "
+                                     "alike under both gears, no crosswind, on the centreline, braked alike) is "
+                                     "integrated one wheel for all, the paper's loop: exact, the W-wheel "
+                                     "integrator gives the same bits (false: always wheel by wheel, slower)")
 
     def check(self, path: str) -> None:
         ratio = self.frame_period_s / self.dt_s
@@ -115,11 +206,52 @@ class PlantParams:
 
 @dataclass(frozen=True)
 class InitialParams:
-    """State at touchdown (Section 5.2: V(0) = R_g*w(0) = 72 m/s)."""
+    """State at touchdown (Section 5.2: V(0) = R_g*w(0) = 72 m/s), on the centreline and aligned with it
+    unless set otherwise."""
     aircraft_speed_mps: float = param(72.0, gt=0, le=100.0, doc="V_x(0)")
     wheel_ground_speed_mps: float = param(72.0, ge=0, le=100.0, doc="R_g*w(0), the wheel's rim speed")
+    lateral_offset_m: float = param(0.0, ge=-20.0, le=20.0, doc="y(0): the CG's distance right of the centreline")
+    heading_deg: float = param(0.0, ge=-20.0, le=20.0, doc="psi(0): heading from the runway axis, positive nose "
+                               "right")
 
     def check(self, path: str) -> None:
         if self.wheel_ground_speed_mps > self.aircraft_speed_mps:
             raise ScenarioError(f"{path}.wheel_ground_speed_mps: {self.wheel_ground_speed_mps} exceeds "
                                 f"{path}.aircraft_speed_mps = {self.aircraft_speed_mps} (slip < 0)")
+
+
+@dataclass(frozen=True)
+class SteeringParams:
+    """Nose-wheel steering and the pilot who keeps the centreline with it (docs/aircraft.md)."""
+    max_angle_deg: float = param(6.0, ge=0, le=90.0, doc="nose-wheel steering limit from the rudder pedals (A320 "
+                                 "FCOM: 6 deg; 747-400: 7 deg; the tiller is not used on the landing roll)")
+    lateral_gain_deg_per_m: float = param(1.0, ge=0, doc="pilot: nose-wheel angle per metre right of the "
+                                          "centreline (steers back left)")
+    heading_gain_deg_per_deg: float = param(1.5, ge=0, doc="pilot: nose-wheel angle per degree of heading off "
+                                            "the runway axis")
+    yaw_rate_gain_deg_per_deg_s: float = param(0.5, ge=0, doc="pilot: nose-wheel angle per deg/s of yaw rate "
+                                               "(damping)")
+    nose_cornering_stiffness_per_rad: float = param(4.0, gt=0, le=50.0, doc="nose tyres' side force per unit "
+                                                    "nose-gear load per radian of slip angle (as the main tyres')")
+
+
+@dataclass(frozen=True)
+class WindParams:
+    """A steady crosswind across the runway (docs/aircraft.md)."""
+    crosswind_mps: float = param(0.0, ge=-40.0, le=40.0, doc="wind speed across the runway, positive from the "
+                                 "left (blowing towards +y, right); 0 = none")
+
+
+@dataclass(frozen=True)
+class BrakeParams:
+    """Each brake's lumped carbon heat sink (docs/aircraft.md)."""
+    heat_sink_mass_kg: float = param(25.0, gt=0, doc="carbon heat-sink mass per brake (chosen for this 15 t "
+                                     "aircraft's landing energy; docs/aircraft.md)")
+    specific_heat_j_per_kg_k: float = param(1300.0, gt=0, doc="carbon's specific heat (0.31 Btu/lb/F = 1.30 "
+                                            "kJ/kg/K, a mean over 20-500 C)")
+    cooling_w_per_k: float = param(15.0, ge=0, doc="heat loss to ambient per kelvin above it (chosen: a time "
+                                   "constant m c / h of 36 min, the order of the hour operators quote)")
+    ambient_c: float = param(15.0, ge=-60.0, le=60.0, doc="ambient temperature (ISA sea level)")
+    initial_c: float | None = param(None, ge=-60.0, le=1000.0, doc="heat-sink temperature at touchdown; unset: "
+                                    "ambient_c")
+    hot_threshold_c: float = param(300.0, gt=0, doc="BRAKES_HOT above this (A320: BRAKES HOT above 300 C)")

@@ -1,28 +1,79 @@
-"""The landing plant: aircraft and one main wheel, explicit Euler at `plant.dt_s`.
+"""The landing plant: the aircraft on its braked main wheels, explicit Euler at `plant.dt_s`.
 
 `Plant.advance(torque_nm, n_steps)` is the hot loop of the whole rig (885k steps per paper
-landing), so it inlines eqs. (2), (1), (4), (5), (6), (7) with precomputed constants; the
-named functions in `dynamics.py` are the reference it is tested against (`derivatives`).
+landing). An aircraft whose wheels are identical, mirror-placed on the two gears, on a runway alike
+under both gears, without crosswind, on the centreline and braked alike stays symmetric for ever:
+its wheels turn alike and y = psi = 0. Such a landing is integrated as the paper writes it, one
+wheel standing for all (eqs. (2), (1), (4), (5), (6), (7) inlined with precomputed constants; the
+named functions in `dynamics.py` are the reference it is tested against, `derivatives`). Any other
+landing is integrated wheel by wheel with the aircraft's lateral and yaw motion (gear.py,
+lateral.py); for a symmetric one that integrator gives the same numbers to the last bit
+(tests/test_aircraft.py), so the shortcut is exact, not a model. Brake heat (brake_heat.py) is kept
+per brake on both paths.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Callable, Protocol, Sequence
 
-from . import dynamics
+from . import dynamics, gear, lateral
+from .brake_heat import heat_sink_temperature_c
 from .friction import BurckhardtFriction, FrictionCurve, PaperFriction, Runway
-from .params import AeroParams, AircraftParams, InitialParams, PlantParams, RunwayParams, TireParams, WheelParams
+from .gear import WheelPlace, is_mirror_symmetric, wheel_places
+from .params import (
+    AeroParams,
+    AircraftParams,
+    BrakeParams,
+    InitialParams,
+    PlantParams,
+    RunwayParams,
+    SteeringParams,
+    TireParams,
+    WheelParams,
+    WindParams,
+)
 
 
 @dataclass
 class PlantState:
+    """The one-wheel state: the symmetric landing's, and what the plant reports of any landing (the
+    aircraft's longitudinal speed, the slowest wheel, the CG's distance along the runway)."""
     time_s: float
     aircraft_speed_mps: float
     wheel_speed_radps: float
     distance_m: float
     stopped: bool = False
+
+
+@dataclass
+class BodyState:
+    """The aircraft in the runway plane beyond the paper's x and V (0 while it is symmetric)."""
+    lateral_offset_m: float = 0.0       # y, right of the centreline
+    heading_rad: float = 0.0            # psi, nose right
+    lateral_speed_mps: float = 0.0      # v, body axes
+    yaw_rate_radps: float = 0.0         # r
+    lateral_accel_mps2: float = 0.0     # a_y of the last step: the next step's load transfer
+    steer_rad: float = 0.0              # the nose wheel's angle
+    nose_load_n: float = 0.0
+
+
+@dataclass(frozen=True)
+class WheelOutputs:
+    """One braked main wheel at a frame instant."""
+    number: int
+    gear: str
+    wheel_speed_radps: float
+    wheel_ground_speed_mps: float
+    slip: float
+    mu: float
+    load_n: float
+    lambda_star: float
+    torque_nm: float
+    brake_energy_j: float
+    brake_temp_c: float
+    brakes_hot: bool
 
 
 @dataclass(frozen=True)
@@ -79,20 +130,92 @@ def euler_constants(ac: AircraftParams, aero: AeroParams, wheel: WheelParams, dt
         radius_m=wheel.radius_m)
 
 
+def asymmetry(places: tuple[WheelPlace, ...], plant: PlantParams, runway: RunwayParams | None, wind: WindParams,
+              initial: InitialParams) -> str | None:
+    """The key that makes a landing other than symmetric (None: symmetric, one wheel stands for all)."""
+    if not is_mirror_symmetric(places) or any(p.tire is not None or p.mu_scale != 1.0 for p in places):
+        return "aircraft.wheels"
+    if runway is not None and runway.sided:
+        return "runway.segments"
+    for key, value in (("wind.crosswind_mps", wind.crosswind_mps),
+                       ("initial.lateral_offset_m", initial.lateral_offset_m),
+                       ("initial.heading_deg", initial.heading_deg)):
+        if value != 0.0:
+            return key
+    return None if plant.symmetric_shortcut else "plant.symmetric_shortcut"
+
+
+class _Surfaces:
+    """A wheel's runway: the two halves' profiles (gear.py's wheel, or the nose wheel), the half and the
+    segment it is on."""
+
+    def __init__(self, tire: TireParams, runway: RunwayParams | None, mu_scale: float, half: str):
+        self.halves = {h: Runway(tire, runway, h, mu_scale) for h in ("left", "right")}
+        self.half = half
+        self.index = 0
+        self.runway = self.halves[half]
+
+    @property
+    def curve(self) -> FrictionCurve:
+        return self.runway.curves[self.index]
+
+    def move_to(self, distance_m: float, lateral_m: float, one_step: bool = False) -> bool:
+        """On to the surface under the wheel at (distance, offset right of the centreline); True if it
+        changed. `one_step`: along the same half, one segment on at most (as the one-wheel loop does,
+        a step at a time)."""
+        half = "left" if lateral_m < 0.0 else "right"
+        if one_step and half == self.half:
+            index = min(self.index + 1, len(self.runway.starts_m) - 1)
+        else:
+            index = self.halves[half].index_at(distance_m)
+        if half == self.half and index == self.index:
+            return False
+        self.half, self.index, self.runway = half, index, self.halves[half]
+        return True
+
+
+def _curve_constants(curve: FrictionCurve) -> tuple[int, float, float, float]:
+    """(kind, three constants) of a curve for the inlined mu: 0 eq. (7), 1 Burckhardt, 2 any other."""
+    if isinstance(curve, PaperFriction):
+        return 0, curve._two_mu_ls, curve._ls2, 0.0
+    if isinstance(curve, BurckhardtFriction):
+        return 1, curve.c1, curve.c2, curve.c3
+    return 2, 0.0, 0.0, 0.0
+
+
 class Plant:
     def __init__(self, aircraft: AircraftParams, aero: AeroParams, wheel: WheelParams, tire: TireParams,
                  plant: PlantParams, initial: InitialParams, friction: FrictionCurve | None = None,
-                 runway: RunwayParams | None = None):
+                 runway: RunwayParams | None = None, steering: SteeringParams | None = None,
+                 wind: WindParams | None = None, brakes: BrakeParams | None = None):
         self.aircraft, self.aero, self.wheel, self.params = aircraft, aero, wheel, plant
+        self.steering = steering or SteeringParams()
+        self.wind = wind or WindParams()
+        self.brakes = brakes or BrakeParams()
+        self.runway_params = runway
         self.runway = Runway(tire, runway)
         if friction is not None:                # one given curve all the way (tests)
             self.runway.curves[:] = [friction]
             del self.runway.starts_m[1:]
-        self.segment = 0                         # the runway segment under the wheel
+        self.segment = 0                         # the runway segment under the (reported) wheel
         self.friction = self.runway.curves[0]
         self.constants = euler_constants(aircraft, aero, wheel, plant.dt_s)
         self.state = PlantState(0.0, initial.aircraft_speed_mps,
                                 initial.wheel_ground_speed_mps / wheel.radius_m, 0.0)
+        self.places: tuple[WheelPlace, ...] = wheel_places(aircraft, wheel)
+        self.body = BodyState(initial.lateral_offset_m, math.radians(initial.heading_deg))
+        self._tire, self._given_friction = tire, friction
+        self.symmetric = asymmetry(self.places, plant, runway, self.wind, initial) is None
+        count = len(self.places)
+        start_c = self.brakes.initial_c if self.brakes.initial_c is not None else self.brakes.ambient_c
+        self.brake_energy_j = [0.0] * count
+        self.brake_temp_c = [start_c] * count
+        self.brake_peak_c = [start_c] * count
+        self.torques_nm = [0.0] * count
+        self.wheel_speeds_radps: list[float] = []     # the W wheels' speeds, once not symmetric
+        self.surfaces: list[_Surfaces] = []
+        if not self.symmetric:
+            self._expand()
 
     # -- reference model, built from the named equations -------------------------------------
     def derivatives(self, speed_mps: float, wheel_radps: float, torque_nm: float) -> tuple[float, float, float]:
@@ -106,23 +229,131 @@ class Plant:
                                          mu, torque_nm)
         return dv, dw, slip
 
+    def wheel_forces(self) -> dict:
+        """Every force and rate of the W-wheel model at the present state, from the named equations
+        (gear.py, lateral.py, dynamics.py): what the integrator inlines, and what the per-wheel outputs
+        report. Keys: slip, mu, load_n, side_n (per wheel), main_load_n, nose_load_n, nose_side_n,
+        steer_rad, force_x_n, force_y_n, moment_z_nm, and the derivatives du, dv, dr, dw (per wheel)."""
+        ac, s, b = self.aircraft, self.state, self.body
+        u, psi, vl, r = s.aircraft_speed_mps, b.heading_rad, b.lateral_speed_mps, b.yaw_rate_radps
+        speeds = self.wheel_speeds_radps or [s.wheel_speed_radps] * len(self.places)
+        curves = [sf.curve for sf in self.surfaces] if self.surfaces else [self.friction] * len(self.places)
+        radius = self.wheel.radius_m
+        slips = [dynamics.slip_ratio(u - r * p.y_m, radius * w) for p, w in zip(self.places, speeds)]
+        mus = [c.mu(lam) for c, lam in zip(curves, slips)]
+        forces = dynamics.aero_forces(self.aero, u)
+        transfer = gear.lateral_load_transfer_n(ac.mass_kg, b.lateral_accel_mps2, ac.cg_height_m, ac.main_gear_track_m)
+        counts = {g: sum(p.gear == g for p in self.places) for g in ("left", "right")}
+        deltas = [(transfer if p.gear == "left" else -transfer) / counts[p.gear] for p in self.places]
+        mean_mu = sum(p.static_share * mu for p, mu in zip(self.places, mus))
+        main = gear.main_gear_load_wheels_n(dynamics.gear_moment_nm(ac, forces),
+                                            ac.main_gear_arm_m + ac.nose_gear_arm_m, ac.cg_height_m, mean_mu,
+                                            sum(mu * d for mu, d in zip(mus, deltas)))
+        loads = [gear.wheel_load_n(p.static_share, main, d) for p, d in zip(self.places, deltas)]
+        side = []
+        for p, c, lam, mu, n in zip(self.places, curves, slips, mus, loads):
+            alpha = lateral.slip_angle_rad(vl + r * p.x_m, u - r * p.y_m)
+            limit = lateral.friction_ellipse_limit_n(c.mu_star, n, lateral.braking_utilisation(mu, c.mu_star, lam,
+                                                                                                c.lambda_star))
+            side.append(lateral.tyre_side_force_n(p.cornering_stiffness_per_rad, n, alpha, limit))
+        nose = dynamics.nose_gear_load_n(ac, forces, main)
+        st = self.steering
+        steer = lateral.pilot_steering_rad(b.lateral_offset_m, psi, r, math.radians(st.lateral_gain_deg_per_m),
+                                           st.heading_gain_deg_per_deg, st.yaw_rate_gain_deg_per_deg_s,
+                                           math.radians(st.max_angle_deg))
+        nose_mu = self._nose.curve.mu_star if self.surfaces else self.friction.mu_star
+        nose_side = lateral.tyre_side_force_n(st.nose_cornering_stiffness_per_rad, nose,
+                                              lateral.slip_angle_rad(vl + r * ac.nose_gear_arm_m, u) - steer,
+                                              nose_mu * nose)
+        a = self.aero
+        cw_y, cw_n = lateral.crosswind_side_force_and_moment(a.air_density_kgpm3, a.lift_area_m2, a.reference_span_m,
+                                                             a.side_force_coeff_per_rad, a.yaw_moment_coeff_per_rad,
+                                                             u, vl, psi, self.wind.crosswind_mps)
+        brake_x = [-mu * n for mu, n in zip(mus, loads)]
+        fx = forces.thrust_n - forces.drag_n - forces.chute_n + sum(brake_x) - nose_side * math.sin(steer)
+        fy = sum(side) + nose_side * math.cos(steer) + cw_y
+        mz = (sum(p.x_m * fs - p.y_m * fb for p, fs, fb in zip(self.places, side, brake_x))
+              + ac.nose_gear_arm_m * nose_side * math.cos(steer) + cw_n)
+        du, dv, dr = lateral.body_accelerations(ac.mass_kg, ac.yaw_inertia_kgm2, u, vl, r, fx, fy, mz)
+        dw = [dynamics.wheel_accel_radps2(self.wheel, w, n, mu, t)
+              for w, n, mu, t in zip(speeds, loads, mus, self.torques_nm)]
+        return {"slip": slips, "mu": mus, "load_n": loads, "side_n": side, "main_load_n": main, "nose_load_n": nose,
+                "nose_side_n": nose_side, "steer_rad": steer, "force_x_n": fx, "force_y_n": fy, "moment_z_nm": mz,
+                "du": du, "dv": dv, "dr": dr, "dw": dw}
+
     def outputs(self) -> PlantOutputs:
+        """The one-wheel outputs the nodes carry: the aircraft's (longitudinal) speed and the slowest
+        wheel, the one that a single antiskid channel must protect (select-low)."""
         s = self.state
         ground = self.wheel.radius_m * s.wheel_speed_radps
         slip = dynamics.slip_ratio(s.aircraft_speed_mps, ground)
         return PlantOutputs(s.time_s, s.aircraft_speed_mps, s.wheel_speed_radps, ground, slip,
                             self.friction.mu(slip), s.distance_m, s.stopped)
 
-    # -- the integrator ----------------------------------------------------------------------
-    def advance(self, torque_nm: float, n_steps: int) -> bool:
-        """Integrate n_steps of dt_s with brake torque held; True once the aircraft has stopped.
+    def wheel_outputs(self) -> tuple[WheelOutputs, ...]:
+        """Every braked main wheel at this instant (its load from the named equations)."""
+        hot = self.brakes.hot_threshold_c
+        if self.symmetric:      # every wheel the reported one, carrying an n-th of eq. (1)'s load
+            o = self.outputs()
+            forces = dynamics.aero_forces(self.aero, o.aircraft_speed_mps)
+            load = dynamics.main_gear_load_n(self.aircraft, forces, o.mu) / len(self.places)
+            lam = self.friction.lambda_star
+            return tuple(WheelOutputs(p.number, p.gear, o.wheel_speed_radps, o.wheel_ground_speed_mps, o.slip, o.mu,
+                                      load, lam, self.torques_nm[i], self.brake_energy_j[i], self.brake_temp_c[i],
+                                      self.brake_temp_c[i] > hot)
+                         for i, p in enumerate(self.places))
+        f = self.wheel_forces()
+        return tuple(WheelOutputs(p.number, p.gear, w, self.wheel.radius_m * w, f["slip"][i], f["mu"][i],
+                                  f["load_n"][i], sf.curve.lambda_star, self.torques_nm[i], self.brake_energy_j[i],
+                                  self.brake_temp_c[i], self.brake_temp_c[i] > hot)
+                     for i, (p, w, sf) in enumerate(zip(self.places, self.wheel_speeds_radps, self.surfaces)))
+
+    # -- the integrators ---------------------------------------------------------------------
+    def advance(self, torque_nm: float | Sequence[float], n_steps: int) -> bool:
+        """Integrate n_steps of dt_s with brake torque held (one torque for every brake, or one per
+        wheel in number order); True once the aircraft has stopped.
 
         Braking ends when V drops below stop_speed_mps (the paper turns the ABS off there and the
         aircraft rolls to a stop by itself); the state then freezes at that instant.
         """
-        s = self.state
-        if s.stopped:
+        if self.state.stopped:
             return True
+        if isinstance(torque_nm, (int, float)):
+            torques = None
+            torque = float(torque_nm)
+        else:
+            torques = [float(t) for t in torque_nm]
+            if len(torques) != len(self.places):
+                raise ValueError(f"{len(torques)} brake torques for {len(self.places)} braked wheels")
+            torque = torques[0]
+            if self.symmetric and any(t != torque for t in torques):
+                self._expand()          # braked unequally: the wheels part from here on
+        t0 = self.state.time_s
+        if self.symmetric:
+            turned = self._advance_symmetric(torque, n_steps)
+            self.torques_nm = [torque] * len(self.places)
+            self._heat([turned] * len(self.places), self.state.time_s - t0)
+        else:
+            self.torques_nm = torques if torques is not None else [torque] * len(self.places)
+            self._heat(self._advance_wheels(self.torques_nm, n_steps), self.state.time_s - t0)
+        return self.state.stopped
+
+    def _heat(self, turned: list[float], duration_s: float) -> None:
+        """Each brake's energy and heat-sink temperature after a frame: the torque's work T_b sum(w dt)
+        over the wheel's turning, spread over the frame for the heat sink."""
+        br, dt = self.brakes, self.params.dt_s
+        for i, (torque, angle) in enumerate(zip(self.torques_nm, turned)):
+            energy = torque * angle * dt
+            self.brake_energy_j[i] += energy
+            temp = heat_sink_temperature_c(self.brake_temp_c[i], br.ambient_c, energy, duration_s, br.heat_sink_mass_kg,
+                                           br.specific_heat_j_per_kg_k, br.cooling_w_per_k)
+            self.brake_temp_c[i] = temp
+            if temp > self.brake_peak_c[i]:
+                self.brake_peak_c[i] = temp
+
+    def _advance_symmetric(self, torque_nm: float, n_steps: int) -> float:
+        """The paper's one-wheel Euler loop; returns sum(w) over the steps, for the brake heat."""
+        s = self.state
         dt = self.params.dt_s
         v_stop = self.params.stop_speed_mps
         k = self.constants
@@ -130,6 +361,7 @@ class Plant:
         dtm, keep, wmu, r = k.dt_per_m, k.wheel_keep, k.wheel_mu, k.radius_m
         tbt = torque_nm * k.wheel_torque
         v, w, x, t = s.aircraft_speed_mps, s.wheel_speed_radps, s.distance_m, s.time_s
+        turned = 0.0
         exp = math.exp
         left = n_steps
         while left > 0:     # one pass per runway segment crossed
@@ -157,6 +389,7 @@ class Plant:
                 dv_dt = (((v * f2 + f1) * v + f0) - ml) * dtm           # dt dV/dt, eq. (4)
                 x += v * dt
                 v += dv_dt
+                turned += w
                 w = w * keep + ml * wmu - tbt                          # w + dt dw/dt, eq. (5)
                 if w < 0.0:   # the wheel cannot spin backwards: a locked wheel stays locked
                     w = 0.0
@@ -173,7 +406,204 @@ class Plant:
             self.segment += 1
             self.friction = self.runway.curves[self.segment]
         s.aircraft_speed_mps, s.wheel_speed_radps, s.distance_m, s.time_s = v, w, x, t
-        return s.stopped
+        return turned
+
+    def _expand(self) -> None:
+        """From here on every wheel has its own state and surface (they start alike)."""
+        self.symmetric = False
+        s, b = self.state, self.body
+        self.wheel_speeds_radps = [s.wheel_speed_radps] * len(self.places)
+        touch_x = -self.aircraft.main_gear_arm_m
+        self.surfaces = []
+        for p in self.places:
+            sf = _Surfaces(p.tire or self._tire, self.runway_params, p.mu_scale, p.gear)
+            if self._given_friction is not None:
+                for half in sf.halves.values():
+                    half.curves[:] = [self._given_friction]
+                    del half.starts_m[1:]
+            sf.move_to(*lateral.point_on_runway_m(s.distance_m, b.lateral_offset_m, b.heading_rad, p.x_m, p.y_m,
+                                                  touch_x))
+            self.surfaces.append(sf)
+        self._nose = _Surfaces(self._tire, self.runway_params, 1.0, "right")
+        self._nose.move_to(*lateral.point_on_runway_m(s.distance_m, b.lateral_offset_m, b.heading_rad,
+                                              self.aircraft.nose_gear_arm_m, 0.0, touch_x))
+        self._report()
+
+    def _report(self) -> None:
+        """The one-wheel state and curve: the slowest wheel's."""
+        speeds = self.wheel_speeds_radps
+        j = min(range(len(speeds)), key=speeds.__getitem__)
+        self.state.wheel_speed_radps = speeds[j]
+        self.friction = self.surfaces[j].curve
+        self.segment = self.surfaces[j].index
+
+    def _advance_wheels(self, torques_nm: list[float], n_steps: int) -> list[float]:
+        """W wheels, lateral and yaw motion: wheel_forces()' equations inlined, in the same order of
+        operations as the one-wheel loop where they coincide (so that a symmetric aircraft's numbers are
+        that loop's to the last bit: pairs of equal wheels summed, zeros added). Returns each wheel's
+        sum(w) over the steps, for the brake heat."""
+        s, b, ac = self.state, self.body, self.aircraft
+        dt = self.params.dt_s
+        v_stop = self.params.stop_speed_mps
+        k = self.constants
+        l0, l1, l2, ab, hc, f0, f1, f2 = k.load0, k.load1, k.load2, k.ab, k.hc, k.force0, k.force1, k.force2
+        dtm, keep, radius = k.dt_per_m, k.wheel_keep, k.radius_m
+        kw = radius * (1.0 / self.wheel.inertia_kgm2) * dt       # wheel_mu's R/I dt before the 1/n: the same bits
+        places = self.places
+        n = len(places)
+        rng = range(n)
+        xs = [p.x_m for p in places]
+        ys = [p.y_m for p in places]
+        shares = [p.static_share for p in places]
+        corner = [p.cornering_stiffness_per_rad for p in places]
+        left_j = [j for j in rng if places[j].gear == "left"]
+        right_j = [j for j in rng if places[j].gear == "right"]
+        # the lateral load transfer's share per wheel: + on the left gear, - on the right
+        split = [(1.0 / len(left_j)) if places[j].gear == "left" else (-1.0 / len(right_j)) for j in rng]
+        tbt = [t * k.wheel_torque for t in torques_nm]
+        mass, iz, track = ac.mass_kg, ac.yaw_inertia_kgm2, ac.main_gear_track_m
+        nose_x, touch_x = ac.nose_gear_arm_m, -ac.main_gear_arm_m
+        weight = mass * ac.gravity_mps2
+        lift_k = 0.5 * self.aero.air_density_kgpm3 * self.aero.lift_coeff * self.aero.lift_area_m2
+        st = self.steering
+        ky, kpsi = math.radians(st.lateral_gain_deg_per_m), st.heading_gain_deg_per_deg
+        kr = st.yaw_rate_gain_deg_per_deg_s
+        steer_max = math.radians(st.max_angle_deg)
+        c_nose = st.nose_cornering_stiffness_per_rad
+        a = self.aero
+        wind = self.wind.crosswind_mps
+        half_rho_s = 0.5 * a.air_density_kgpm3 * a.lift_area_m2
+        cy, cn_b = a.side_force_coeff_per_rad, a.yaw_moment_coeff_per_rad * a.reference_span_m
+        atan2, sqrt, cos, sin, exp = math.atan2, math.sqrt, math.cos, math.sin, math.exp
+        surfaces, nose_sf = self.surfaces, self._nose
+        # each wheel's curve, flat: kind (0 eq. (7), 1 Burckhardt, 2 other), constants, mu*, lambda*, next start
+        kind, c1, c2, c3 = [0] * n, [0.0] * n, [0.0] * n, [0.0] * n
+        mu_of: list[Callable[[float], float]] = [c.curve.mu for c in surfaces]
+        mstar, lstar, nxt = [0.0] * n, [0.0] * n, [0.0] * n
+
+        def take_curve(j: int) -> None:
+            sf = surfaces[j]
+            c = sf.curve
+            kind[j], c1[j], c2[j], c3[j] = _curve_constants(c)
+            mu_of[j], mstar[j], lstar[j] = c.mu, c.mu_star, c.lambda_star
+            nxt[j] = sf.runway.next_start_m(sf.index)
+        for j in rng:
+            take_curve(j)
+        nose_mu_star = nose_sf.curve.mu_star
+        nose_next = nose_sf.runway.next_start_m(nose_sf.index)
+        ws = list(self.wheel_speeds_radps)
+        turned = [0.0] * n
+        lam = [0.0] * n
+        mu = [0.0] * n
+        u, x, t = s.aircraft_speed_mps, s.distance_m, s.time_s
+        y, psi, vl, r = b.lateral_offset_m, b.heading_rad, b.lateral_speed_mps, b.yaw_rate_radps
+        ay = b.lateral_accel_mps2
+        steer = b.steer_rad
+        nose_load = b.nose_load_n
+        gears = (left_j, right_j)
+        cp, sp = cos(psi), sin(psi)
+        for _ in range(n_steps):
+            load_num = (u * l2 + l1) * u + l0                          # M of eq. (1), eq. (2)
+            mean_mu = 0.0
+            for half_j in gears:                                       # gear by gear: equal pairs sum exactly
+                part = 0.0
+                for j in half_j:
+                    uj = u - r * ys[j]
+                    lj = (uj - radius * ws[j]) / uj                    # eq. (6)
+                    if lj < 0.0:
+                        lj = 0.0
+                    elif lj > 1.0:
+                        lj = 1.0
+                    kj = kind[j]
+                    if kj == 0:
+                        mj = c1[j] * lj / (c2[j] + lj * lj)            # eq. (7)
+                    elif kj == 1:
+                        mj = c1[j] * (1.0 - exp(-c2[j] * lj)) - c3[j] * lj
+                    else:
+                        mj = mu_of[j](lj)
+                    lam[j] = lj
+                    mu[j] = mj
+                    part += shares[j] * mj
+                mean_mu += part
+            transfer = mass * ay * hc / track                          # gear.lateral_load_transfer_n
+            mu_d = 0.0
+            for j in rng:
+                mu_d += mu[j] * (transfer * split[j])
+            main = (load_num - hc * mu_d) / (mean_mu * hc + ab)        # gear.main_gear_load_wheels_n
+            brake = mean_mu * main + mu_d                              # sum_i mu_i N_i
+            side = moment = 0.0
+            for half_j in gears:
+                fs_sum = m_sum = 0.0
+                for j in half_j:
+                    nj = shares[j] * main + transfer * split[j]        # gear.wheel_load_n
+                    if nj < 0.0:
+                        nj = 0.0
+                    fb = mu[j] * nj
+                    alpha = atan2(vl + r * xs[j], u - r * ys[j])       # lateral.slip_angle_rad
+                    ms = mstar[j]
+                    util = 1.0 if lam[j] > lstar[j] else mu[j] / ms     # lateral.braking_utilisation
+                    rest = 1.0 - util * util
+                    limit = ms * nj * sqrt(rest) if rest > 0.0 else 0.0
+                    fs = -corner[j] * nj * alpha                       # lateral.tyre_side_force_n
+                    fs = limit if fs > limit else (-limit if fs < -limit else fs)
+                    fs_sum += fs
+                    m_sum += xs[j] * fs - ys[j] * -fb                  # x F_y - y F_x, F_x = -mu N
+                    w = ws[j]
+                    turned[j] += w
+                    w = w * keep + fb * kw - tbt[j]                    # w + dt dw/dt, eq. (5)
+                    ws[j] = w if w > 0.0 else 0.0
+                side += fs_sum
+                moment += m_sum
+            nose_load = weight - lift_k * u * u - main                 # eq. (1), second line
+            steer = -(ky * y + kpsi * psi + kr * r)                    # lateral.pilot_steering_rad
+            steer = steer_max if steer > steer_max else (-steer_max if steer < -steer_max else steer)
+            fn = -c_nose * nose_load * (atan2(vl + r * nose_x, u) - steer)
+            lim_n = nose_mu_star * nose_load
+            fn = lim_n if fn > lim_n else (-lim_n if fn < -lim_n else fn)
+            fn_y, fn_x = fn * cos(steer), -fn * sin(steer)
+            if wind:                                                   # lateral.crosswind_side_force_and_moment
+                ua, va = u - wind * sp, vl - wind * cp
+                beta = atan2(va, ua)
+                qs = half_rho_s * (ua * ua + va * va)
+                fy = side + fn_y + qs * cy * beta
+                mz = moment + nose_x * fn_y + qs * cn_b * beta
+            else:
+                fy = side + fn_y
+                mz = moment + nose_x * fn_y
+            du = (((u * f2 + f1) * u + f0) - brake + fn_x) * dtm       # dt F_x / m, eq. (4)
+            x += (u * cp - vl * sp) * dt                               # lateral.runway_velocity_mps
+            y += (u * sp + vl * cp) * dt
+            psi += r * dt
+            u_new = u + du + vl * r * dt                               # lateral.body_accelerations
+            vl += fy * dtm - u * r * dt
+            r += mz / iz * dt
+            ay = fy / mass
+            u = u_new
+            t += dt
+            if u < v_stop:
+                s.stopped = True
+                break
+            cp, sp = cos(psi), sin(psi)
+            cp1 = cp - 1.0
+            for j in rng:       # onto another surface: along the runway, or across the centreline
+                # lateral.point_on_runway_m, a main wheel's x being touch_x: exactly x while psi = 0
+                dj = x + (xs[j] * cp1 - ys[j] * sp)
+                ej = y + xs[j] * sp + ys[j] * cp
+                if dj >= nxt[j] or (ej < 0.0) != (surfaces[j].half == "left"):
+                    if surfaces[j].move_to(dj, ej, one_step=True):
+                        take_curve(j)
+            dn = x + (nose_x * cp - touch_x)
+            en = y + nose_x * sp
+            if dn >= nose_next or (en < 0.0) != (nose_sf.half == "left"):
+                if nose_sf.move_to(dn, en, one_step=True):
+                    nose_mu_star = nose_sf.curve.mu_star
+                    nose_next = nose_sf.runway.next_start_m(nose_sf.index)
+        s.aircraft_speed_mps, s.distance_m, s.time_s = u, x, t
+        b.lateral_offset_m, b.heading_rad, b.lateral_speed_mps, b.yaw_rate_radps = y, psi, vl, r
+        b.lateral_accel_mps2, b.steer_rad, b.nose_load_n = ay, steer, nose_load
+        self.wheel_speeds_radps = ws
+        self._report()
+        return turned
 
 
 class PlantSections(Protocol):
@@ -193,7 +623,14 @@ class PlantSections(Protocol):
     def initial(self) -> InitialParams: ...
     @property
     def runway(self) -> RunwayParams: ...
+    @property
+    def steering(self) -> SteeringParams: ...
+    @property
+    def wind(self) -> WindParams: ...
+    @property
+    def brakes(self) -> BrakeParams: ...
 
 
 def make_plant(scn: PlantSections) -> Plant:
-    return Plant(scn.aircraft, scn.aero, scn.wheel, scn.tire, scn.plant, scn.initial, runway=scn.runway)
+    return Plant(scn.aircraft, scn.aero, scn.wheel, scn.tire, scn.plant, scn.initial, runway=scn.runway,
+                 steering=scn.steering, wind=scn.wind, brakes=scn.brakes)

@@ -125,6 +125,12 @@ def test_a_batch_asked_to_stop_ends_early_with_what_has_ended():
     (["actuator.model=ideal", "runway.segments=[{from_m: 10, tire: {}}]"], "runway.segments"),
     (["actuator.model=ideal", "controller.knowledge=estimated", "controller.ablf.k_per_s=3000"],
      "controller.knowledge: estimated is not in the vectorised engine"),
+    (["actuator.model=ideal", "wind.crosswind_mps=5"], "wind.crosswind_mps: an aircraft other than symmetric"),
+    (["actuator.model=ideal", "initial.lateral_offset_m=2"], "initial.lateral_offset_m: an aircraft other"),
+    (["actuator.model=ideal", "initial.heading_deg=1"], "initial.heading_deg: an aircraft other"),
+    (["actuator.model=ideal", "plant.symmetric_shortcut=false"], "plant.symmetric_shortcut: an aircraft other"),
+    (["actuator.model=ideal", "aircraft.wheels=[{gear: left, mu_scale: 0.8}, {gear: left}, {gear: right}, "
+      "{gear: right}]"], "aircraft.wheels: an aircraft other than symmetric"),
 ])
 def test_what_the_engine_does_not_model_is_refused_in_one_line(sets, key):
     with pytest.raises(ScenarioError, match=key):

@@ -16,6 +16,29 @@ TRACE_COLUMNS = ("time_s", "aircraft_speed_mps", "wheel_ground_speed_mps", "slip
 # CONTROLLER_Diag.
 
 
+# The aircraft on its gear, in process (the bus does not carry these yet): the body in the runway plane,
+# then per braked main wheel (numbered 1.., left outboard to right outboard) WHEEL_FIELDS.
+BODY_COLUMNS = ("y_m", "heading_rad", "yaw_rate_radps", "lateral_speed_mps", "steer_rad")
+WHEEL_FIELDS = ("ground_speed_mps", "slip", "mu", "load_n", "lambda_star", "torque_nm", "brake_temp_c",
+                "brake_energy_j")
+
+
+def wheel_column(number: int, name: str) -> str:
+    return f"wheel{number}_{name}"
+
+
+def wheel_columns(count: int) -> tuple[str, ...]:
+    return tuple(wheel_column(i, f) for i in range(1, count + 1) for f in WHEEL_FIELDS)
+
+
+def wheel_count(trace: dict) -> int:
+    """How many braked wheels a trace has columns for (0: a one-wheel trace, e.g. from the bus)."""
+    n = 0
+    while wheel_column(n + 1, "slip") in trace:
+        n += 1
+    return n
+
+
 def write_trace_csv(path, trace: dict) -> None:
     cols = list(trace)
     np.savetxt(path, np.column_stack([trace[c] for c in cols]), delimiter=",", header=",".join(cols),

@@ -16,8 +16,9 @@ all (numpy's fixed cost per call is then the larger). `abs-hil bench --only engi
 throughput against the scalar landing.
 
 In the engine today: ABLF, PBM (and `off`), the ideal actuator with its optional lag, the paper's and
-Burckhardt's friction curves on one surface, the rig's supervision. Anything else is refused in one
-line naming the key.
+Burckhardt's friction curves on one surface, the rig's supervision, the symmetric aircraft (one wheel
+standing for all: no per-wheel tyres, sided runways, crosswind or lateral start; brake heat is not
+summed). Anything else is refused in one line naming the key.
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ from controller_node.sensors import unit_noise_array
 from controller_node.supervisor import SECOND_DIFFERENCE_VARIANCE
 from plant_node import dynamics
 from plant_node.friction import BurckhardtFriction, PaperFriction, make_friction
-from plant_node.plant import EulerConstants, Plant, euler_constants, make_plant
+from plant_node.gear import wheel_places
+from plant_node.plant import EulerConstants, Plant, asymmetry, euler_constants, make_plant
 from plant_node.states import Region, regions_of
 
 # Keys the engine takes per landing; every other key must be the same across the batch.
@@ -63,6 +65,10 @@ def supported(scn: Scenario) -> None:
         raise ScenarioError("controller.knowledge: estimated is not in the vectorised engine (known, fixed)")
     if scn.faults:
         raise ScenarioError("faults: bus faults have no meaning in the engine")
+    broken = asymmetry(wheel_places(scn.aircraft, scn.wheel), scn.plant, scn.runway, scn.wind, scn.initial)
+    if broken is not None:     # the engine lands the symmetric aircraft, one wheel standing for all (plant.py)
+        raise ScenarioError(f"{broken}: an aircraft other than symmetric (each wheel its own, lateral and yaw "
+                            "motion) is not in the vectorised engine yet")
 
 
 def _stack(sections: Sequence[Any]) -> Any:

@@ -23,11 +23,14 @@ from controller_node.params import ControllerParams
 from plant_node.params import (
     AeroParams,
     AircraftParams,
+    BrakeParams,
     InitialParams,
     PlantParams,
     RunwayParams,
+    SteeringParams,
     TireParams,
     WheelParams,
+    WindParams,
 )
 
 MODEL_SECTIONS = ("aircraft", "aero", "wheel", "tire", "runway")
@@ -115,6 +118,9 @@ class Scenario:
     runway: RunwayParams = param(default_factory=RunwayParams)
     plant: PlantParams = param(default_factory=PlantParams)
     initial: InitialParams = param(default_factory=InitialParams)
+    steering: SteeringParams = param(default_factory=SteeringParams)
+    wind: WindParams = param(default_factory=WindParams)
+    brakes: BrakeParams = param(default_factory=BrakeParams)
     controller: ControllerParams = param(default_factory=ControllerParams)
     actuator: ActuatorParams = param(default_factory=ActuatorParams)
     can: CanParams = param(default_factory=CanParams)

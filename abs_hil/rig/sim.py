@@ -17,7 +17,7 @@ import numpy as np
 
 from abs_hil.analysis.runfolder import write_json
 from abs_hil.analysis.summary import summarize
-from abs_hil.analysis.trace import TRACE_COLUMNS, write_trace_csv
+from abs_hil.analysis.trace import BODY_COLUMNS, TRACE_COLUMNS, wheel_columns, write_trace_csv
 from abs_hil.config.scenario import Scenario
 from abs_hil.node.link import MAX_TIME_REACHED
 from actuator_node.model import make_actuator
@@ -47,6 +47,7 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     control_every = round(scn.controller.period_s / cycle_s)
     steps = scn.plant.steps_per_frame
     rows = []
+    extras = []         # the aircraft on its gear: BODY_COLUMNS, then each wheel's
     k = 0
     command = None
     fb = None
@@ -62,6 +63,7 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
                          command.torque_ref_nm if command else 0.0, fb.torque_nm if fb else 0.0,
                          fb.pressure_pa if fb else 0.0, fb.motor_current_a if fb else 0.0, out.distance_m,
                          int(command.mode) if command else 0, 1, slip_ref))
+            extras.append(_gear_row(plant))
             break
         if k % control_every == 0:
             v, w = (out.aircraft_speed_mps, out.wheel_speed_radps) if wire is None else wire.speeds(out)
@@ -75,11 +77,24 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
         rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                      command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, out.distance_m,
                      int(command.mode), 1, slip_ref))
+        extras.append(_gear_row(plant))
         plant.advance(fb.torque_nm if wire is None else wire.torque_meas(fb), steps)
         k += 1
     data = np.array(rows, dtype=float)
     trace = {name: data[:, i] for i, name in enumerate(TRACE_COLUMNS)}
+    gear = np.array(extras, dtype=float)
+    trace.update({name: gear[:, i] for i, name in enumerate(BODY_COLUMNS + wheel_columns(len(plant.places)))})
     return Landing(trace, out.stopped, reason)
+
+
+def _gear_row(plant) -> list[float]:
+    """The body's lateral state and every wheel's figures at this frame instant."""
+    b = plant.body
+    row = [b.lateral_offset_m, b.heading_rad, b.yaw_rate_radps, b.lateral_speed_mps, b.steer_rad]
+    for w in plant.wheel_outputs():
+        row += (w.wheel_ground_speed_mps, w.slip, w.mu, w.load_n, w.lambda_star, w.torque_nm, w.brake_temp_c,
+                w.brake_energy_j)
+    return row
 
 
 def land_into(scn: Scenario, run_dir: Path) -> tuple[dict, int]:
