@@ -210,3 +210,148 @@ def test_the_four_wheel_integrator_lands_runway_patches_bit_for_bit():
     assert float(fast.trace["distance_m"][-1]) > 125.0        # past the last change
     for name in fast.trace:
         assert np.array_equal(fast.trace[name], full.trace[name]), name
+
+
+# -- lateral and yaw motion ------------------------------------------------------------------------
+
+def test_tyre_side_force_and_the_friction_circle_by_hand():
+    from plant_node import lateral
+    assert lateral.slip_angle_rad(1.0, 1.0) == pytest.approx(np.pi / 4)
+    assert lateral.slip_angle_rad(-0.5, 50.0) == pytest.approx(-0.01, rel=1e-4)
+    # below the peak braking takes mu/mu*; past it, all of the circle
+    assert lateral.braking_utilisation(0.48, 0.8, 0.05, 0.13) == pytest.approx(0.6)
+    assert lateral.braking_utilisation(0.7, 0.8, 0.2, 0.13) == 1.0
+    # mu* 0.8, N 10 kN, braking 0.6 of it: F_x = 4800 N, so F_y <= 8000 sqrt(1 - 0.36) = 6400 N
+    limit = lateral.friction_ellipse_limit_n(0.8, 10000.0, 0.6)
+    assert limit == pytest.approx(6400.0)
+    assert 4800.0 ** 2 + limit ** 2 == pytest.approx((0.8 * 10000.0) ** 2)      # on the friction circle
+    assert lateral.friction_ellipse_limit_n(0.8, 10000.0, 1.0) == 0.0
+    # the linear tyre: -C N alpha = -4 * 10000 * 0.01 = -400 N, clipped to what braking leaves
+    assert lateral.tyre_side_force_n(4.0, 10000.0, 0.01, 6400.0) == pytest.approx(-400.0)
+    assert lateral.tyre_side_force_n(4.0, 10000.0, 0.01, 300.0) == -300.0
+    assert lateral.tyre_side_force_n(4.0, 10000.0, -0.01, 300.0) == 300.0
+
+
+def test_pilot_crosswind_and_body_equations_by_hand():
+    from plant_node import lateral
+    d2r = np.pi / 180
+    # 2 m right, gains 1 deg/m: steer 2 deg left; heading 1 deg right at 1.5: 1.5 deg more; within 6 deg
+    assert lateral.pilot_steering_rad(2.0, 1 * d2r, 0.0, 1 * d2r, 1.5, 0.5, 6 * d2r) == pytest.approx(-3.5 * d2r)
+    assert lateral.pilot_steering_rad(-20.0, 0.0, 0.0, 1 * d2r, 1.5, 0.5, 6 * d2r) == pytest.approx(6 * d2r)
+    # 15.4 m/s from the left at 72 m/s: beta = atan2(-15.4, 72) = -0.21065 rad, q S = 0.0775 * 5421.16 * 55.6
+    # = 23359.8 N: Y = 23359.8 * -0.96 * beta = +4724 N (pushed right), N = 23359.8 * 20 * 0.15 * beta
+    # = -14762 N m (nose left, into the wind)
+    y, n = lateral.crosswind_side_force_and_moment(0.155, 55.6, 20.0, -0.96, 0.15, 72.0, 0.0, 0.0, 15.4)
+    assert y == pytest.approx(4724.0, abs=2.0) and n == pytest.approx(-14762.0, abs=5.0)
+    assert lateral.crosswind_side_force_and_moment(0.155, 55.6, 20.0, -0.96, 0.15, 72.0, 0.0, 0.0, 0.0) == (0.0, 0.0)
+    # du/dt = F_x/m + v r, dv/dt = F_y/m - u r, dr/dt = M/I_z
+    du, dv, dr = lateral.body_accelerations(1000.0, 500.0, 10.0, 2.0, 0.5, 300.0, 100.0, 50.0)
+    assert (du, dv, dr) == pytest.approx((0.3 + 1.0, 0.1 - 5.0, 0.1))
+    assert lateral.runway_velocity_mps(10.0, 1.0, np.pi / 2) == pytest.approx((-1.0, 10.0))
+    # a main wheel 1.52 m behind, 2.3 m left, at psi = 0 is where the CG's distance says, 2.3 m left
+    assert lateral.point_on_runway_m(100.0, 0.5, 0.0, -1.52, -2.3, -1.52) == (100.0, 0.5 - 2.3)
+    d, e = lateral.point_on_runway_m(100.0, 0.0, 0.1, 7.67, 0.0, -1.52)      # the nose, yawed 0.1 rad right
+    assert d == pytest.approx(100.0 + 7.67 * np.cos(0.1) + 1.52) and e == pytest.approx(7.67 * np.sin(0.1))
+
+
+SPLIT = ["runway.segments=[{from_m: 0, side: left, tire: {model: burckhardt, surface: wet_asphalt}}, "
+         "{from_m: 20, side: left, tire: {model: burckhardt, surface: ice}}, "
+         "{from_m: 45, side: left, tire: {model: burckhardt, surface: wet_asphalt}}]", "tire.model=burckhardt",
+         "actuator.model=ideal", "initial.aircraft_speed_mps=25", "initial.wheel_ground_speed_mps=25"]
+MIRRORED = ["runway.segments=[{from_m: 0, side: right, tire: {model: burckhardt, surface: wet_asphalt}}, "
+            "{from_m: 20, side: right, tire: {model: burckhardt, surface: ice}}, "
+            "{from_m: 45, side: right, tire: {model: burckhardt, surface: wet_asphalt}}]"]
+
+
+@pytest.mark.slow
+def test_swapping_the_left_and_right_surfaces_mirrors_y_and_psi():
+    """The mirror test: split friction, then the same runway mirrored: y and psi change sign, to rounding,
+    and the stop is the same; wheel 1's figures are wheel 4's."""
+    a = run_landing(load_scenario("paper", SPLIT)).trace
+    b = run_landing(load_scenario("paper", SPLIT + MIRRORED)).trace
+    assert np.abs(a["heading_rad"]).max() > 2e-4 and np.abs(a["y_m"]).max() > 1e-4    # it does yaw and drift
+    assert a["heading_rad"][np.argmax(np.abs(a["heading_rad"]))] > 0.0     # nose right: the dry half brakes more
+    assert len(a["time_s"]) == len(b["time_s"])
+    assert np.allclose(a["y_m"], -b["y_m"], rtol=0, atol=1e-9)
+    assert np.allclose(a["heading_rad"], -b["heading_rad"], rtol=0, atol=1e-12)
+    assert np.allclose(a["wheel1_slip"], b["wheel4_slip"], rtol=0, atol=1e-9)
+    assert a["distance_m"][-1] == pytest.approx(b["distance_m"][-1], abs=1e-9)
+
+
+@pytest.mark.slow
+def test_a_symmetric_aircraft_off_the_centreline_mirrors_and_the_pilot_brings_it_back():
+    """The symmetry test: the symmetric aircraft touching down 3 m right of the centreline mirrors the
+    one 3 m left, wheel 1 the mirror of wheel 4; and the pilot steers each back towards the line."""
+    sets = ["actuator.model=ideal", "initial.aircraft_speed_mps=30", "initial.wheel_ground_speed_mps=30"]
+    right = run_landing(load_scenario("paper", sets + ["initial.lateral_offset_m=3"])).trace
+    left = run_landing(load_scenario("paper", sets + ["initial.lateral_offset_m=-3"])).trace
+    assert np.allclose(right["y_m"], -left["y_m"], rtol=0, atol=1e-9)
+    assert np.allclose(right["heading_rad"], -left["heading_rad"], rtol=0, atol=1e-12)
+    assert np.allclose(right["wheel1_ground_speed_mps"], left["wheel4_ground_speed_mps"], rtol=0, atol=1e-9)
+    assert right["heading_rad"].min() < -1e-3          # nose left, towards the line
+    assert abs(right["y_m"][-1]) < 3.0 * 0.5           # at least halfway back by the stop
+    assert right["time_s"][-1] == pytest.approx(left["time_s"][-1], abs=1e-9)
+
+
+# -- brake heat -------------------------------------------------------------------------------------
+
+def test_heat_sink_equations_by_hand():
+    from plant_node import brake_heat
+    assert brake_heat.brake_power_w(5000.0, 200.0) == 1.0e6
+    # no cooling: 1 MJ into 25 kg at 1300 J/kg/K is 30.77 K
+    heat = brake_heat.heat_sink_temperature_c
+    assert heat(15.0, 15.0, 1.0e6, 1.0, 25.0, 1300.0, 0.0) == pytest.approx(45.769, abs=1e-3)
+    # cooling only, for one time constant m c / h = 32500 / 15 s: 15 + 285 / e = 119.85 C
+    assert brake_heat.heat_sink_temperature_c(300.0, 15.0, 0.0, 32500.0 / 15.0, 25.0, 1300.0, 15.0) == pytest.approx(
+        15.0 + 285.0 / np.e)
+    # constant power for a long time: T_amb + P / h
+    assert brake_heat.heat_sink_temperature_c(15.0, 15.0, 150.0 * 1e6, 1e6, 25.0, 1300.0, 15.0) == pytest.approx(25.0)
+    # the exact step equals many small Euler steps of m c dT/dt = P - h (T - T_amb)
+    temp, p, dt = 100.0, 2.0e5, 1e-3
+    for _ in range(1000):
+        temp += dt * (p - 15.0 * (temp - 15.0)) / 32500.0
+    assert heat(100.0, 15.0, p * 1.0, 1.0, 25.0, 1300.0, 15.0) == pytest.approx(temp, rel=1e-6)
+
+
+def test_each_brake_absorbs_the_work_of_its_torque_and_brakes_hot_is_raised():
+    """30 m/s, the BLDC actuator: each brake's energy is the integral of T_b w (checked against the
+    trace's frame-by-frame sum), at most the aircraft's kinetic energy at touchdown shared by four; the
+    heat sink warms by energy / (m c) less a little cooling; BRAKES_HOT above the threshold."""
+    from abs_hil.analysis.summary import summarize
+    sets = ["initial.aircraft_speed_mps=30", "initial.wheel_ground_speed_mps=30"]
+    scn = load_scenario("paper", sets + ["brakes.hot_threshold_c=40"])
+    landing = run_landing(scn)
+    tr = landing.trace
+    energy = tr["wheel1_brake_energy_j"]
+    w = tr["wheel1_ground_speed_mps"] / scn.wheel.radius_m
+    by_frames = float(np.sum(tr["wheel1_torque_nm"][:-1] * 0.5 * (w[:-1] + w[1:]) * np.diff(tr["time_s"])))
+    assert energy[-1] == pytest.approx(by_frames, rel=2e-3)
+    kinetic = 0.5 * scn.aircraft.mass_kg * 30.0 ** 2
+    assert 0.5 * kinetic / 4 < energy[-1] < kinetic / 4
+    rise = energy[-1] / (scn.brakes.heat_sink_mass_kg * scn.brakes.specific_heat_j_per_kg_k)
+    # it cools by at most h (T - T_amb) over the landing's time, T - T_amb at most the rise
+    cooled = scn.brakes.cooling_w_per_k * rise * tr["time_s"][-1] / (scn.brakes.heat_sink_mass_kg
+                                                                     * scn.brakes.specific_heat_j_per_kg_k)
+    assert 15.0 + rise - cooled < tr["wheel1_brake_temp_c"][-1] < 15.0 + rise
+    summary = summarize(tr, scn, stopped=landing.stopped, source="sim")
+    assert summary["brakes_hot"] and all(w["brakes_hot"] for w in summary["wheels"])
+    assert summary["peak_brake_temp_c"] == pytest.approx(float(tr["wheel1_brake_temp_c"].max()))
+    assert summary["wheels"][3]["brake_energy_j"] == energy[-1]
+    assert not summarize(tr, load_scenario("paper", sets), stopped=True, source="sim")["brakes_hot"]   # 300 C
+
+
+def test_the_summary_has_gear_figures_only_where_the_trace_has_them():
+    from abs_hil.analysis.summary import summarize
+    from abs_hil.analysis.trace import TRACE_COLUMNS
+    scn = load_scenario("paper", ["initial.aircraft_speed_mps=10", "initial.wheel_ground_speed_mps=10"])
+    tr = run_landing(scn).trace
+    full = summarize(tr, scn, stopped=True, source="sim")
+    bus_like = summarize({c: tr[c] for c in TRACE_COLUMNS}, scn, stopped=True, source="bus")
+    assert "wheels" in full and "wheels" not in bus_like and "runway_excursion" not in bus_like
+    for key, value in bus_like.items():         # no existing figure moves
+        if key != "source":
+            assert full[key] == value, key
+    assert full["max_abs_y_m"] == 0.0 and not full["runway_excursion"]
+    assert full["max_wheel_offset_m"] == pytest.approx(2.3)       # the outboard wheels, 2.3 m off the line
+    narrow = summarize(tr, load_scenario("paper", ["runway.width_m=4"]), stopped=True, source="sim")
+    assert narrow["runway_excursion"]

@@ -6,8 +6,10 @@ from typing import Mapping
 
 import numpy as np
 
+from abs_hil.analysis.trace import wheel_column, wheel_count
 from abs_hil.config.scenario import Scenario
 from plant_node.friction import Runway
+from plant_node.gear import wheel_places
 from plant_node.states import Region, regions_of
 
 SETTLE_S = 1.0   # the paper's transient "less than 1 s": slip figures are taken after it
@@ -69,7 +71,38 @@ def summarize(trace: Mapping[str, np.ndarray], scn: Scenario, *, stopped: bool, 
     }
     if "mu" in trace and after.any():
         summary["mu_rmse_after_1s"] = float(np.sqrt(np.mean((np.asarray(trace["mu"])[after] - scn.tire.peak_mu) ** 2)))
+    if wheel_count(trace) and len(t):
+        summary.update(gear_figures(trace, scn))
     return summary
+
+
+def gear_figures(trace: Mapping[str, np.ndarray], scn: Scenario) -> dict:
+    """The aircraft on its gear, where the trace has it (in process): per wheel its slip figures against
+    the lambda* under it, its brake's peak temperature and energy; the track's largest |y| and |psi|;
+    BRAKES_HOT; and whether a wheel left the paved width (runway.width_m)."""
+    t = np.asarray(trace["time_s"], dtype=float)
+    after = t >= SETTLE_S
+    hot = scn.brakes.hot_threshold_c
+    wheels = []
+    for place in wheel_places(scn.aircraft, scn.wheel):
+        col = lambda name: np.asarray(trace[wheel_column(place.number, name)], dtype=float)  # noqa: E731
+        slip, lam, temp = col("slip"), col("lambda_star"), col("brake_temp_c")
+        regions = region_times_s(t, slip, lam, lam + scn.controller.ablf.k_b)
+        wheels.append({"wheel": place.number, "gear": place.gear, "y_m": place.y_m,
+                       "max_slip_after_1s": float(slip[after].max()) if after.any() else 0.0,
+                       "time_in_region_s": regions, "deep_slip_s": regions["deep"],
+                       "peak_brake_temp_c": float(temp.max()), "brake_energy_j": float(col("brake_energy_j")[-1]),
+                       "brakes_hot": bool(temp.max() > hot)})
+    y = np.asarray(trace["y_m"], dtype=float)
+    psi = np.asarray(trace["heading_rad"], dtype=float)
+    # each wheel's (and the nose wheel's) offset from the centreline, point_on_runway_m's lateral part
+    points = [(p.x_m, p.y_m) for p in wheel_places(scn.aircraft, scn.wheel)] + [(scn.aircraft.nose_gear_arm_m, 0.0)]
+    widest = max(float(np.abs(y + bx * np.sin(psi) + by * np.cos(psi)).max()) for bx, by in points)
+    peak = max(w["peak_brake_temp_c"] for w in wheels)
+    return {"wheels": wheels, "max_abs_y_m": float(np.abs(y).max()),
+            "max_abs_psi_deg": float(np.degrees(np.abs(psi).max())),
+            "peak_brake_temp_c": peak, "brakes_hot": bool(peak > hot), "max_wheel_offset_m": widest,
+            "runway_excursion": bool(widest > 0.5 * scn.runway.width_m)}
 
 
 def one_line(summary: Mapping) -> str:
@@ -78,6 +111,11 @@ def one_line(summary: Mapping) -> str:
     line = (f"{summary['controller']}/{summary['actuator']}: {state} in {summary['stop_time_s']:.2f} s over "
             f"{summary['stop_distance_m']:.1f} m; max slip after 1 s {summary['max_slip_after_1s']:.4f} "
             f"(k_c {summary['k_c']:.3f}); deep slip {r['deep']:.3f} s")
+    if "peak_brake_temp_c" in summary:
+        line += (f"; max |y| {summary['max_abs_y_m']:.2f} m, max |psi| {summary['max_abs_psi_deg']:.2f} deg, "
+                 f"peak brake {summary['peak_brake_temp_c']:.0f} C")
+        line += " BRAKES HOT" if summary["brakes_hot"] else ""
+        line += "; RUNWAY EXCURSION" if summary["runway_excursion"] else ""
     if summary.get("time_scale") is not None:
         held = summary.get("realtime_held")
         line += f"; real time {'held' if held else 'NOT HELD'} at time scale {summary['time_scale']:g}"
