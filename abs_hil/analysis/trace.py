@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 
@@ -31,7 +32,7 @@ def wheel_columns(count: int) -> tuple[str, ...]:
     return tuple(wheel_column(i, f) for i in range(1, count + 1) for f in WHEEL_FIELDS)
 
 
-def wheel_count(trace: dict) -> int:
+def wheel_count(trace: Mapping) -> int:
     """How many braked wheels a trace has columns for (0: a one-wheel trace, e.g. from the bus)."""
     n = 0
     while wheel_column(n + 1, "slip") in trace:
