@@ -210,7 +210,6 @@ class Plant:
         start_c = self.brakes.initial_c if self.brakes.initial_c is not None else self.brakes.ambient_c
         self.brake_energy_j = [0.0] * count
         self.brake_temp_c = [start_c] * count
-        self.brake_peak_c = [start_c] * count
         self.torques_nm = [0.0] * count
         self.wheel_speeds_radps: list[float] = []     # the W wheels' speeds, once not symmetric
         self.surfaces: list[_Surfaces] = []
@@ -345,11 +344,9 @@ class Plant:
         for i, (torque, angle) in enumerate(zip(self.torques_nm, turned)):
             energy = torque * angle * dt
             self.brake_energy_j[i] += energy
-            temp = heat_sink_temperature_c(self.brake_temp_c[i], br.ambient_c, energy, duration_s, br.heat_sink_mass_kg,
-                                           br.specific_heat_j_per_kg_k, br.cooling_w_per_k)
-            self.brake_temp_c[i] = temp
-            if temp > self.brake_peak_c[i]:
-                self.brake_peak_c[i] = temp
+            self.brake_temp_c[i] = heat_sink_temperature_c(self.brake_temp_c[i], br.ambient_c, energy, duration_s,
+                                                           br.heat_sink_mass_kg, br.specific_heat_j_per_kg_k,
+                                                           br.cooling_w_per_k)
 
     def _advance_symmetric(self, torque_nm: float, n_steps: int) -> float:
         """The paper's one-wheel Euler loop; returns sum(w) over the steps, for the brake heat."""
