@@ -59,6 +59,13 @@ class BodyState:
     nose_load_n: float = 0.0
 
 
+# What the in-process trace records of the aircraft on its gear (Plant.gear_row): the body, then per
+# braked main wheel (numbered 1.., left outboard to right outboard) these.
+BODY_FIELDS = ("y_m", "heading_rad", "yaw_rate_radps", "lateral_speed_mps", "steer_rad")
+WHEEL_FIELDS = ("ground_speed_mps", "slip", "mu", "load_n", "lambda_star", "torque_nm", "brake_temp_c",
+                "brake_energy_j")
+
+
 @dataclass(frozen=True)
 class WheelOutputs:
     """One braked main wheel at a frame instant."""
@@ -307,6 +314,23 @@ class Plant:
                                   self.brake_temp_c[i], self.brake_temp_c[i] > hot)
                      for i, (p, w, sf) in enumerate(zip(self.places, self.wheel_speeds_radps, self.surfaces)))
 
+    def gear_row(self) -> list[float]:
+        """BODY_FIELDS, then WHEEL_FIELDS of each wheel in number order, at this instant: what the
+        in-process trace records every frame (a symmetric aircraft's wheels all the reported one)."""
+        b = self.body
+        row = [b.lateral_offset_m, b.heading_rad, b.yaw_rate_radps, b.lateral_speed_mps, b.steer_rad]
+        if self.symmetric:
+            o = self.outputs()
+            forces = dynamics.aero_forces(self.aero, o.aircraft_speed_mps)
+            load = dynamics.main_gear_load_n(self.aircraft, forces, o.mu) / len(self.places)
+            one = [o.wheel_ground_speed_mps, o.slip, o.mu, load, self.friction.lambda_star, self.torques_nm[0],
+                   self.brake_temp_c[0], self.brake_energy_j[0]]
+            return row + one * len(self.places)
+        for w in self.wheel_outputs():
+            row += (w.wheel_ground_speed_mps, w.slip, w.mu, w.load_n, w.lambda_star, w.torque_nm, w.brake_temp_c,
+                    w.brake_energy_j)
+        return row
+
     # -- the integrators ---------------------------------------------------------------------
     def advance(self, torque_nm: float | Sequence[float], n_steps: int) -> bool:
         """Integrate n_steps of dt_s with brake torque held (one torque for every brake, or one per
@@ -328,25 +352,34 @@ class Plant:
             if self.symmetric and any(t != torque for t in torques):
                 self._expand()          # braked unequally: the wheels part from here on
         t0 = self.state.time_s
-        if self.symmetric:
+        if self.symmetric:      # every brake alike: one brake's heat for all
             turned = self._advance_symmetric(torque, n_steps)
-            self.torques_nm = [torque] * len(self.places)
-            self._heat([turned] * len(self.places), self.state.time_s - t0)
+            if self.torques_nm[0] != torque:
+                self.torques_nm = [torque] * len(self.places)
+            energy, temp = self._brake_heat(torque, turned, self.brake_energy_j[0], self.brake_temp_c[0],
+                                            self.state.time_s - t0)
+            count = len(self.places)
+            self.brake_energy_j, self.brake_temp_c = [energy] * count, [temp] * count
         else:
             self.torques_nm = torques if torques is not None else [torque] * len(self.places)
             self._heat(self._advance_wheels(self.torques_nm, n_steps), self.state.time_s - t0)
         return self.state.stopped
 
     def _heat(self, turned: list[float], duration_s: float) -> None:
-        """Each brake's energy and heat-sink temperature after a frame: the torque's work T_b sum(w dt)
-        over the wheel's turning, spread over the frame for the heat sink."""
-        br, dt = self.brakes, self.params.dt_s
+        """Each brake's energy and heat-sink temperature after a frame."""
         for i, (torque, angle) in enumerate(zip(self.torques_nm, turned)):
-            energy = torque * angle * dt
-            self.brake_energy_j[i] += energy
-            self.brake_temp_c[i] = heat_sink_temperature_c(self.brake_temp_c[i], br.ambient_c, energy, duration_s,
-                                                           br.heat_sink_mass_kg, br.specific_heat_j_per_kg_k,
-                                                           br.cooling_w_per_k)
+            self.brake_energy_j[i], self.brake_temp_c[i] = self._brake_heat(
+                torque, angle, self.brake_energy_j[i], self.brake_temp_c[i], duration_s)
+
+    def _brake_heat(self, torque_nm: float, turned: float, energy_j: float, temp_c: float,
+                    duration_s: float) -> tuple[float, float]:
+        """One brake's (energy, temperature) after a frame: its torque's work T_b sum(w) dt over the
+        wheel's turning, spread over the frame for the heat sink."""
+        br = self.brakes
+        energy = torque_nm * turned * self.params.dt_s
+        temp = heat_sink_temperature_c(temp_c, br.ambient_c, energy, duration_s, br.heat_sink_mass_kg,
+                                       br.specific_heat_j_per_kg_k, br.cooling_w_per_k)
+        return energy_j + energy, temp
 
     def _advance_symmetric(self, torque_nm: float, n_steps: int) -> float:
         """The paper's one-wheel Euler loop; returns sum(w) over the steps, for the brake heat."""

@@ -8,6 +8,8 @@ from typing import Mapping
 
 import numpy as np
 
+from plant_node.plant import BODY_FIELDS, WHEEL_FIELDS
+
 TRACE_COLUMNS = ("time_s", "aircraft_speed_mps", "wheel_ground_speed_mps", "slip", "mu", "torque_ref_nm",
                  "torque_nm", "pressure_pa", "motor_current_a", "distance_m", "mode", "mu_sampled", "slip_ref")
 # mu_sampled: 1 where mu and distance_m were measured at the row's own instant, 0 where they are held
@@ -19,9 +21,7 @@ TRACE_COLUMNS = ("time_s", "aircraft_speed_mps", "wheel_ground_speed_mps", "slip
 
 # The aircraft on its gear, in process (the bus does not carry these yet): the body in the runway plane,
 # then per braked main wheel (numbered 1.., left outboard to right outboard) WHEEL_FIELDS.
-BODY_COLUMNS = ("y_m", "heading_rad", "yaw_rate_radps", "lateral_speed_mps", "steer_rad")
-WHEEL_FIELDS = ("ground_speed_mps", "slip", "mu", "load_n", "lambda_star", "torque_nm", "brake_temp_c",
-                "brake_energy_j")
+BODY_COLUMNS = BODY_FIELDS
 
 
 def wheel_column(number: int, name: str) -> str:

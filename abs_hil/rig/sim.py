@@ -63,7 +63,7 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
                          command.torque_ref_nm if command else 0.0, fb.torque_nm if fb else 0.0,
                          fb.pressure_pa if fb else 0.0, fb.motor_current_a if fb else 0.0, out.distance_m,
                          int(command.mode) if command else 0, 1, slip_ref))
-            extras.append(_gear_row(plant))
+            extras.append(plant.gear_row())
             break
         if k % control_every == 0:
             v, w = (out.aircraft_speed_mps, out.wheel_speed_radps) if wire is None else wire.speeds(out)
@@ -77,7 +77,7 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
         rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
                      command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, out.distance_m,
                      int(command.mode), 1, slip_ref))
-        extras.append(_gear_row(plant))
+        extras.append(plant.gear_row())
         plant.advance(fb.torque_nm if wire is None else wire.torque_meas(fb), steps)
         k += 1
     data = np.array(rows, dtype=float)
@@ -85,16 +85,6 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     gear = np.array(extras, dtype=float)
     trace.update({name: gear[:, i] for i, name in enumerate(BODY_COLUMNS + wheel_columns(len(plant.places)))})
     return Landing(trace, out.stopped, reason)
-
-
-def _gear_row(plant) -> list[float]:
-    """The body's lateral state and every wheel's figures at this frame instant."""
-    b = plant.body
-    row = [b.lateral_offset_m, b.heading_rad, b.yaw_rate_radps, b.lateral_speed_mps, b.steer_rad]
-    for w in plant.wheel_outputs():
-        row += (w.wheel_ground_speed_mps, w.slip, w.mu, w.load_n, w.lambda_star, w.torque_nm, w.brake_temp_c,
-                w.brake_energy_j)
-    return row
 
 
 def land_into(scn: Scenario, run_dir: Path) -> tuple[dict, int]:
