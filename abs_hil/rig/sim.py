@@ -5,6 +5,9 @@ One frame cycle k (t_k = k * plant.frame_period_s), the same order the bus impos
   2. the controller, every controller.period_s, turns them into a torque reference (held between);
   3. the actuator reports its measured torque at t_k and then advances to t_k+1 with that reference;
   4. the plant integrates t_k -> t_k+1 at dt_s with the measured torque held.
+The controller and the actuator give one torque, which acts on every braked wheel; the plant reports
+the aircraft speed and the slowest wheel (plant_node/plant.py, docs/aircraft.md), and the trace adds
+the body's lateral state and every wheel's figures.
 """
 
 from __future__ import annotations
