@@ -9,6 +9,7 @@ values with a `ScenarioError` that names the dotted key.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import typing
 from typing import Any, Mapping
 
@@ -97,12 +98,20 @@ def _coerce(value: Any, hint: Any, key: str) -> Any:
     raise ScenarioError(f"{key}: unsupported parameter type {hint!r}")
 
 
+@functools.cache
+def field_hints(cls: type) -> Mapping[str, Any]:
+    """The resolved field types of dataclass `cls`, once per class: typing.get_type_hints compiles
+    every string annotation (`from __future__ import annotations`) anew on each call, and a scenario
+    builds some twenty dataclasses per load."""
+    return typing.get_type_hints(cls)
+
+
 def build(cls: type, mapping: Mapping[str, Any] | None, path: str = "") -> Any:
     """Build dataclass `cls` from `mapping`; missing keys take their defaults."""
     mapping = {} if mapping is None else mapping
     if not isinstance(mapping, Mapping):
         raise ScenarioError(f"{path or 'scenario'}: expected a mapping, got {type(mapping).__name__}")
-    hints = typing.get_type_hints(cls)
+    hints = field_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     for key in mapping:
         if key not in fields:
@@ -145,7 +154,7 @@ def to_dict(obj: Any) -> Any:
 def describe(cls: type, path: str = "") -> list[tuple[str, Any, str]]:
     """(dotted key, default, doc) for every leaf parameter, for docs/scenario-keys.md (`make keys`)."""
     rows = []
-    hints = typing.get_type_hints(cls)
+    hints = field_hints(cls)
     for f in dataclasses.fields(cls):
         dotted = f"{path}.{f.name}" if path else f.name
         hint = hints[f.name]

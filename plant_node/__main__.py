@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import sys
 
+from abs_hil import lazy_asammdf
+
 if __name__ == "__main__":
-    # A node never writes MF4, but python-can's `import can` imports asammdf (and pandas) wherever
-    # it is installed (the mdf and test extras): +1.0 s of start-up and +48 MB per node process.
-    # Only as a process: tests import this module beside asammdf's own test.
-    sys.modules.setdefault("asammdf", None)  # type: ignore[arg-type]  # None: "not importable"
+    # A node never writes MF4: no asammdf (nor pandas) in its `import can` (+1.0 s of start-up and
+    # +48 MB per node process). Only as a process: tests import this module beside asammdf's own test.
+    lazy_asammdf.defer()
 import time
 
 from abs_hil.exit_status import NodeExit

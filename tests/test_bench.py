@@ -146,7 +146,7 @@ def test_results_schema_of_a_quick_run(tmp_path):
     assert set(r["codec"]["per_message"]) == {m.name for m in Codec.load().db.messages}
     assert r["lockstep"]["virtual"]["x_realtime"]["n"] == 1
     assert r["lockstep"]["virtual"]["latency_p50_s"]["median"] > 0
-    assert "skipped" in r["lockstep"]["vcan"] and "skipped" in r["realtime"]
+    assert "skipped" in r["lockstep"]["vcan"] and "skipped" in r["realtime"] and "skipped" in r["native"]
     assert r["bus_load"]["analytic"]["share_1000000"] == pytest.approx(0.3993)
     figures = list(_figures(on_disk))
     assert len(figures) > 30

@@ -48,10 +48,10 @@ def test_array_barrier_is_eq_19():
         [ablf.barrier_gain(x, 0.3, 0.05) for x in z])
 
 
-def _variant(rng: random.Random) -> list[str]:
-    v = rng.uniform(15.0, 30.0)
+def _variant(rng: random.Random, speeds_mps: tuple[float, float] = (15.0, 30.0), max_time_s: float = 8.0) -> list[str]:
+    v = rng.uniform(*speeds_mps)
     sets = ["actuator.model=ideal", f"initial.aircraft_speed_mps={v}", f"initial.wheel_ground_speed_mps={v}",
-            "plant.max_time_s=8",         # a variant that has not stopped by then ends as aborted, in both
+            f"plant.max_time_s={max_time_s}",   # a variant that has not stopped by then ends as aborted, in both
             f"aircraft.mass_kg={rng.uniform(12000, 18000)}", f"actuator.ideal_lag_s={rng.choice([0.0, 0.01, 0.03])}"]
     if rng.random() < 0.5:
         sets += [f"tire.mu_star={rng.uniform(0.4, 0.8)}", f"tire.lambda_star={rng.uniform(0.15, 0.28)}"]
@@ -104,7 +104,9 @@ def test_the_array_step_is_the_scalar_plants_step_bit_for_bit():
     (a small batch, and each landing's last frame), give the same numbers to the last bit, so the
     engine may hand a landing from one to the other at any frame."""
     rng = random.Random(5)
-    scenarios = [load_scenario(None, _variant(rng)) for _ in range(12)]
+    # From 8-16 m/s for at most 4 s: every phase of a landing (approach, tracking, dropout, stop, and
+    # the end at plant.max_time_s) in a third of the frames
+    scenarios = [load_scenario(None, _variant(rng, (8.0, 16.0), 4.0)) for _ in range(12)]
     arrays = land_batch(scenarios, scalar_below=0)
     scalar = land_batch(scenarios, scalar_below=len(scenarios) + 1)
     for i in range(len(scenarios)):

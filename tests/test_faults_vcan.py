@@ -16,18 +16,18 @@ from abs_hil.bus.codec import Codec
 from abs_hil.config.scenario import load_scenario
 
 pytestmark = pytest.mark.vcan
-# cost(s): wall seconds in the UML guest (vcan_tests.sh --durations=0, 2026-12-17, idle 2-core host), for
-# balancing the shares
+# cost(s): wall seconds in the UML guest (vcan_tests.sh --durations=0, 2026-12-17 17:15, two guests on an
+# otherwise idle 2-core host), for balancing the shares
 ROOT = Path(__file__).resolve().parent.parent
 
 FAULTS = """
 name: faulty
-initial: {aircraft_speed_mps: 20.0, wheel_ground_speed_mps: 20.0}   # 5.0 s unfaulted: braked past the last fault
+initial: {aircraft_speed_mps: 16.0, wheel_ground_speed_mps: 16.0}   # 5.1 s unfaulted, above the dropout to 2.9 s
 faults:
-  - {kind: loss, node: controller, path: rx, message: PLANT_Speeds, rate: 1.0, start_s: 0.5, end_s: 0.8}
-  - {kind: corrupt_crc, node: plant, path: rx, message: ACTUATOR_Feedback, start_s: 1.2, end_s: 1.5}
-  - {kind: babble, start_s: 1.9, end_s: 2.3}
-  - {kind: kill, node: controller, start_s: 2.7, end_s: 3.1}
+  - {kind: loss, node: controller, path: rx, message: PLANT_Speeds, rate: 1.0, start_s: 0.4, end_s: 0.7}
+  - {kind: corrupt_crc, node: plant, path: rx, message: ACTUATOR_Feedback, start_s: 1.0, end_s: 1.3}
+  - {kind: babble, start_s: 1.6, end_s: 2.0}
+  - {kind: kill, node: controller, start_s: 2.3, end_s: 2.7}
 """
 
 
@@ -74,14 +74,14 @@ def events_between(summary, t0, t1):
     return [e["what"] for e in summary["events"] if t0 <= e["time_s"] <= t1]
 
 
-@pytest.mark.cost(126)
+@pytest.mark.cost(145)
 def test_every_fault_detected_and_the_aircraft_stops(faulty_run):
     out, s = faulty_run
     assert s["stopped"]
     # total loss of speed frames: the controller's E2E timeout, then FAILSAFE on the bus
-    assert "controller FAILSAFE" in events_between(s, 0.5, 0.9)
+    assert "controller FAILSAFE" in events_between(s, 0.4, 0.8)
     # corrupt feedback: the plant's CRC check counts it (its status frame) and it holds the torque
-    seen = events_between(s, 1.2, 1.8)
+    seen = events_between(s, 1.0, 1.6)
     assert "plant E2E_CRC_ERRORS" in seen and "plant FEEDBACK_TIMEOUT_HOLD" in seen
     # killed controller: the actuator annunciates it and ramps to its safe torque
     killed_at = next(t for t, what in s["bus_faults"] if what == "kill controller")   # as the orchestrator did it
@@ -110,11 +110,12 @@ def test_babble_was_on_the_bus_and_filtered_out(faulty_run):
     assert stats["nodes"]["controller-restart1"]["exit_reason"] == "landing ended"
 
 
-@pytest.mark.cost(44)
+@pytest.mark.cost(22)
 def test_run_killed_mid_landing_keeps_a_decodable_log_and_says_so(tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "abs_hil", "run", "--quiet", "--out", str(out)], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # in lock step: the run ends the same way at any clock, without calibration or a scaled wall time
+    proc = subprocess.Popen([sys.executable, "-m", "abs_hil", "run", "--quiet", "--set", "clock.mode=lockstep",
+                             "--out", str(out)], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:      # wait until the landing is under way on the bus
         if (out / "bus.log").exists() and (out / "bus.log").stat().st_size > 200_000:

@@ -17,7 +17,7 @@ PACKAGES = ("abs_hil", "plant_node", "controller_node", "actuator_node")
 # (and fails the test below) until it is given one.
 ONLY_ITSELF = frozenset({"abs_hil"})
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("base", ("abs_hil", "abs_hil.params", "abs_hil.console", "abs_hil.exit_status")),
+    ("base", ("abs_hil", "abs_hil.params", "abs_hil.console", "abs_hil.exit_status", "abs_hil.lazy_asammdf")),
     ("models", ("plant_node", "controller_node", "actuator_node")),
     ("config", ("abs_hil.config",)),
     ("bus", ("abs_hil.bus",)),

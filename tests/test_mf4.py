@@ -4,8 +4,10 @@ bus-logging extraction), read back with asammdf against the run's summary.json."
 import json
 import os
 import shutil
+import subprocess
 import sys
 from collections import Counter
+from pathlib import Path
 
 import asammdf
 import can
@@ -21,6 +23,7 @@ from abs_hil.config.scenario import load_scenario
 from abs_hil.params import ScenarioError
 from abs_hil.rig.virtual import land_on_virtual_bus
 
+ROOT = Path(__file__).resolve().parent.parent
 SPEED_MPS = 8.0
 INSTALL = "pip install 'abs-hil[mdf]'"
 
@@ -105,6 +108,35 @@ def test_the_export_is_the_same_from_the_mf4_and_from_the_candump_log(exports):
             x, y = a.get(name), b.get(name)
             assert np.array_equal(x.samples, y.samples)
             assert np.allclose(x.timestamps, y.timestamps, rtol=0, atol=1e-6)
+
+
+# `abs-hil` as a process, with what it imported at its end
+AS_PROCESS = ("import sys; from abs_hil.__main__ import main; sys.argv[0] = 'abs-hil'; rc = main(); "
+              "print('imported:', *sorted(m for m in ('asammdf', 'pandas') if m in sys.modules)); sys.exit(rc)")
+
+
+def abs_hil_process(*args):
+    return subprocess.run([sys.executable, "-c", AS_PROCESS, *args], capture_output=True, text=True, timeout=300,
+                          cwd=ROOT)
+
+
+def test_the_command_line_imports_asammdf_only_for_mf4(run_dir, tmp_path):
+    """python-can imports asammdf and pandas in `import can`; `abs-hil` defers them until MF4 is
+    written: a landing goes without them, the export from a candump log (python-can's MF4Writer,
+    then asammdf's extraction) takes them back."""
+    sim = abs_hil_process("sim", "--set", "initial.aircraft_speed_mps=3",
+                          "--set", "initial.wheel_ground_speed_mps=3", "--out", str(tmp_path / "sim"))
+    assert sim.returncode == 0, sim.stderr
+    assert sim.stdout.splitlines()[-1] == "imported:"
+    only_log = tmp_path / "only-log"
+    only_log.mkdir()
+    for name in ("bus.log", "summary.json"):
+        shutil.copy(run_dir / name, only_log / name)
+    export = abs_hil_process("export", str(only_log), "--mf4")
+    assert export.returncode == 0, export.stderr
+    assert export.stdout.splitlines()[-1] == "imported: asammdf pandas"
+    with asammdf.MDF(only_log / "bus_signals.mf4") as mdf:
+        assert "PLANT_Diag.DISTANCE" in mdf.channels_db
 
 
 def test_export_names_the_folder_without_a_bus_log(tmp_path, capsys):

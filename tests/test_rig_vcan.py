@@ -22,16 +22,18 @@ from abs_hil.rig.sim import run_landing
 from controller_node.modes import Mode
 
 pytestmark = pytest.mark.vcan
-# cost(s): wall seconds in the UML guest (vcan_tests.sh --durations=0, 2026-12-17, idle 2-core host), for
-# balancing the shares
+# cost(s): wall seconds in the UML guest (vcan_tests.sh --durations=0, 2026-12-17 17:15, two guests on an
+# otherwise idle 2-core host), for balancing the shares
 ROOT = Path(__file__).resolve().parent.parent
 # A short landing (2.5 s from 10 m/s) for the tests of how the rig starts, ends and fails.
 SHORT = ["--set", "initial.aircraft_speed_mps=10", "--set", "initial.wheel_ground_speed_mps=10"]
-# The real-time landing: from 25 m/s (6.2 s, against the paper's 17.8 s) it brakes through the
-# approach to the optimal slip, the tracking, the dropout and the stop, at a third of the wall time
-# at the scales the guests hold (0.03-0.1). The paper's own landing goes over the bus in lock step
-# (lockstep_run), and is held there to Table 3.
-REALTIME = ["--set", "initial.aircraft_speed_mps=25", "--set", "initial.wheel_ground_speed_mps=25"]
+# The real-time landing: from 16 m/s (4.0 s, against the paper's 17.8 s) it brakes through the
+# approach to the optimal slip, the tracking, the dropout and the stop, at less than a quarter of the
+# wall time at the scales the guests hold (0.03-0.1). The paper's own landing goes over the bus in
+# lock step (lockstep_run), and is held there to Table 3.
+REALTIME = ["--set", "initial.aircraft_speed_mps=16", "--set", "initial.wheel_ground_speed_mps=16"]
+# The shortest landing that still stops (1.3 s from 5 m/s), where only the frames' contents matter.
+TINY = ["--set", "initial.aircraft_speed_mps=5", "--set", "initial.wheel_ground_speed_mps=5"]
 
 
 def abs_hil(*args, timeout=600, cwd=ROOT, env=None):
@@ -84,7 +86,7 @@ def test_vcan0_is_a_real_socketcan_link():
     assert got is not None and got.arbitration_id == 0x7AB and bytes(got.data) == b"\x01\x02"
 
 
-@pytest.mark.cost(84)
+@pytest.mark.cost(90)
 def test_lockstep_over_the_bus_equals_sim(lockstep_run):
     run_dir, bus = lockstep_run
     scn = load_scenario(None)
@@ -120,9 +122,9 @@ def test_lockstep_log_is_complete_and_clean(lockstep_run):
         assert stats["nodes"][node]["crc_errors"] == 0 and stats["nodes"][node]["counter_errors"] == 0
 
 
-@pytest.mark.cost(119)
+@pytest.mark.cost(136)
 def test_realtime_landing_matches_sim(realtime_run):
-    """Scaled real time lands like the deterministic model (the paper's landing from 25 m/s; the
+    """Scaled real time lands like the deterministic model (the paper's landing from 16 m/s; the
     lock-step test holds the whole landing to the paper's figures).
 
     The time scale is whatever calibration found this machine holds (clock.time_scale auto); the
@@ -137,8 +139,8 @@ def test_realtime_landing_matches_sim(realtime_run):
     scn = load_scenario(run_dir / "scenario.yaml")
     landing = run_landing(scn)
     sim = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
-    assert s["scenario"]["initial"]["aircraft_speed_mps"] == 25.0
-    assert sim["stop_time_s"] == pytest.approx(6.18, abs=0.05)     # measured in sim (6.178 s / 78.90 m)
+    assert s["scenario"]["initial"]["aircraft_speed_mps"] == 16.0
+    assert sim["stop_time_s"] == pytest.approx(3.99, abs=0.05)     # measured in sim (3.985 s / 32.96 m)
     assert s["stop_time_s"] == pytest.approx(sim["stop_time_s"], rel=0.01)
     assert s["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], rel=0.01)
     assert s["max_slip_after_1s"] < s["k_c"] and s["time_in_region_s"]["deep"] == 0.0
@@ -167,14 +169,14 @@ def test_realtime_messages_at_their_cycle_times(realtime_run):
         assert st["crc_errors"] == 0
 
 
-@pytest.mark.cost(44)
+@pytest.mark.cost(43)
 def test_candump_piped_through_cantools_decode_shows_our_signals(tmp_path):
     dump = tmp_path / "candump.txt"
     with open(dump, "w") as f:
         candump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=f)
         try:
             time.sleep(0.3)
-            proc = abs_hil("run", "--quiet", *SHORT, "--set", "clock.mode=lockstep", "--out", str(tmp_path / "r"))
+            proc = abs_hil("run", "--quiet", *TINY, "--set", "clock.mode=lockstep", "--out", str(tmp_path / "r"))
         finally:
             candump.terminate()
             candump.wait(5)
@@ -200,11 +202,13 @@ def one_error_line(proc, *needles):
         assert n in errors[0], errors[0]
 
 
+@pytest.mark.cost(3)
 def test_missing_bus_is_one_line(tmp_path):
     proc = abs_hil("run", "--quiet", *SHORT, "--set", "can.channel=vcan9", "--out", str(tmp_path / "r"), timeout=60)
     one_error_line(proc, "vcan9", "up_vcan.sh")
 
 
+@pytest.mark.cost(3)
 def test_dbc_lacking_a_message_is_refused(tmp_path):
     text = (ROOT / "dbc/abs_hil.dbc").read_text()
     trimmed = tmp_path / "trimmed.dbc"
@@ -214,7 +218,7 @@ def test_dbc_lacking_a_message_is_refused(tmp_path):
     one_error_line(proc, "ACTUATOR_Feedback")
 
 
-@pytest.mark.cost(9)
+@pytest.mark.cost(13)
 def test_a_landing_that_runs_out_of_time_is_not_stopped_not_a_dead_node(tmp_path):
     """The plant's end at plant.max_time_s is the landing's result: exit 1 and 'not stopped', the
     summary complete, no node reported dead."""
@@ -227,7 +231,7 @@ def test_a_landing_that_runs_out_of_time_is_not_stopped_not_a_dead_node(tmp_path
     assert summary["stop_time_s"] == pytest.approx(0.3, abs=2e-3)
 
 
-@pytest.mark.cost(6)
+@pytest.mark.cost(7)
 def test_node_dying_at_startup_is_reported(tmp_path):
     """A controller that exits at start-up: the run ends, names it and its exit code, no hang."""
     fake = tmp_path / "fake"
@@ -289,7 +293,7 @@ def _stalled_run(tmp_path, *sets):
     return proc.returncode, stdout, stderr, json.loads((out / "summary.json").read_text())
 
 
-@pytest.mark.cost(55)
+@pytest.mark.cost(46)
 def test_a_stalled_plant_stops_the_run_and_says_so(tmp_path):
     """Overrun policy stop (the default): a plant stopped for 1 s of wall time ends the run with a
     non-zero exit, one error line naming the node and its lateness, and an incomplete summary."""
@@ -305,21 +309,24 @@ def test_a_stalled_plant_stops_the_run_and_says_so(tmp_path):
     assert s["realtime_breach"]["lateness_periods"] > s["scenario"]["clock"]["max_lateness_periods"]
 
 
-@pytest.mark.cost(106)
+@pytest.mark.cost(67)
 def test_a_stalled_plant_under_continue_lands_and_says_real_time_was_not_held(tmp_path):
-    rc, stdout, stderr, s = _stalled_run(tmp_path, "--set", "clock.overrun_policy=continue")
+    # A fixed scale, not calibrated: under policy continue no lateness ends the run, so a host
+    # slower than this scale needs still lands, and says so as the stall does
+    rc, stdout, stderr, s = _stalled_run(tmp_path, "--set", "clock.overrun_policy=continue",
+                                         "--set", "clock.time_scale=0.05")
     assert rc == 0, stderr
     assert s["stopped"] and s["realtime_held"] is False and s["realtime_breach"]["node"] == "plant"
     assert s["overruns"]["plant"]["lateness_max_s"] >= 0.5      # the stall, in wall time
     assert "real time NOT HELD" in stdout and "plant" in stdout
 
 
-@pytest.mark.cost(17)
+@pytest.mark.cost(19)
 def test_an_external_controller_takes_its_place_on_the_bus(tmp_path):
     """`abs-hil run --only plant,actuator` starts two nodes and waits; a controller started by hand
     on the same bus (`--interface socketcan --channel vcan0`, as a real ECU would join) closes
     the loop, and the landing equals the rig's own lock-step landing."""
-    sets = ["--set", "clock.mode=lockstep", *SHORT]
+    sets = ["--set", "clock.mode=lockstep", *TINY]
     out = tmp_path / "external"
     rig = subprocess.Popen([sys.executable, "-m", "abs_hil", "run", "--quiet", "--only", "plant,actuator", *sets,
                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
@@ -345,7 +352,7 @@ def test_an_external_controller_takes_its_place_on_the_bus(tmp_path):
     assert s["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], abs=0.01)
 
 
-@pytest.mark.cost(18)
+@pytest.mark.cost(17)
 def test_a_law_from_outside_the_project_lands_over_the_bus(tmp_path):
     """examples/threshold_abs.py, copied to a folder outside the checkout and run from there,
     through controller.type: the controller node loads it and sends MODE=EXTERNAL."""
@@ -354,7 +361,7 @@ def test_a_law_from_outside_the_project_lands_over_the_bus(tmp_path):
     law = elsewhere / "threshold_abs.py"
     law.write_text((ROOT / "examples" / "threshold_abs.py").read_text())
     out = tmp_path / "r"
-    proc = abs_hil("run", "--quiet", *SHORT, "--set", "clock.mode=lockstep", "--set",
+    proc = abs_hil("run", "--quiet", *TINY, "--set", "clock.mode=lockstep", "--set",
                    f"controller.type={law}:ThresholdAbs", "--set", "controller.params.slip_setpoint=0.15",
                    "--out", str(out), cwd=elsewhere)
     assert proc.returncode == 0, proc.stderr + proc.stdout
@@ -367,24 +374,26 @@ def test_a_law_from_outside_the_project_lands_over_the_bus(tmp_path):
     assert log.trace["torque_ref_nm"].max() > 1000.0      # it braked
 
 
-@pytest.mark.cost(79)
+@pytest.mark.cost(78)
 def test_a_campaigns_worst_landing_replays_over_the_bus(tmp_path):
     """`abs-hil campaign --replay 1`: the worst variant re-landed by the three node processes, in lock
     step (equal to the engine but for the DBC's resolution) and in real time (held, or said: exit 5)."""
     campaign = tmp_path / "tiny.yaml"
     campaign.write_text("name: tiny\nn: 2\nseed: 5\n"
-                        "set: {actuator.model: ideal, initial.aircraft_speed_mps: 10, "
-                        "initial.wheel_ground_speed_mps: 10}\n"
+                        "set: {actuator.model: ideal, initial.aircraft_speed_mps: 6, "
+                        "initial.wheel_ground_speed_mps: 6}\n"
                         "vary: {aircraft.mass_kg: {uniform: [12000, 18000]}}\n")
     out = tmp_path / "o"
     proc = abs_hil("campaign", str(campaign), "--replay", "1", "--jobs", "1", "--out", str(out))
     replays = json.loads((out / "replay" / "replay.json").read_text())["replays"]
     assert [r["mode"] for r in replays] == ["lockstep", "realtime"], proc.stderr
     lock, real = replays
-    # The bus summary's distance is PLANT_Diag's DISTANCE, at the DBC's 0.02 m: up to 0.01 m off, 8.5e-4
-    # of these 13.0 m landings (sim: 13.006-13.043 m); the stop time is the plant's own, to the microsecond.
-    assert not lock["flagged"] and abs(lock["deviation"]["stop_distance_m"]) < 0.011 / 13.0
-    assert abs(lock["deviation"]["stop_time_s"]) < 1e-5
+    # The bus summary's distance is PLANT_Diag's DISTANCE, at the DBC's 0.02 m: up to 0.01 m off, 2.2e-3
+    # of these 4.9 m landings (sim: 4.898-4.903 m); the stop time is the plant's own, within one 20 us
+    # integration step (measured: 20 us, the engine's step of the stop against the plant's).
+    assert not lock["flagged"] and abs(lock["deviation"]["stop_distance_m"]) < 0.011 / 4.89
+    step_s = lock["engine"]["stop_time_s"] * abs(lock["deviation"]["stop_time_s"])
+    assert step_s <= 20e-6 * 1.001, step_s
     if real["exit_code"] == 5:            # real time not held on a busy host: flagged and said
         assert real["flagged"] and proc.returncode == 1 and "disagrees" in proc.stderr
     else:

@@ -7,6 +7,7 @@ priority: they are real-time landings). Needs msgpack (the test extra) and a net
 """
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -60,3 +61,30 @@ def test_a_channel_that_is_no_multicast_address_is_one_clear_line(tmp_path):
     assert proc.returncode != 0 and "Traceback" not in proc.stderr, proc.stderr
     errors = [line for line in proc.stderr.splitlines() if "error:" in line]
     assert len(errors) == 1 and "udp_multicast:not-an-address" in errors[0], proc.stderr
+
+
+def test_the_bench_native_section_measures_each_node_at_one(tmp_path):
+    """`abs-hil bench --only native` (make bench runs it in a namespace too): each node's misses and
+    lateness at 1.0, plain and pinned, what auto picks, and a profile of every node by layer."""
+    out = tmp_path / "bench"
+    proc = in_netns(sys.executable, "-m", "abs_hil", "bench", "--quick", "--only", "native", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr + proc.stdout
+    native = json.loads((out / "results.json").read_text())["results"]["native"]
+    assert "skipped" not in native, native
+    runs = ["plain", "pinned"] if len(os.sched_getaffinity(0)) > 1 else ["plain"]
+    for label in runs:
+        # At 1.0 this host misses deadlines and the recorder may lose frames (exit 6: the log is
+        # incomplete), as docs/realtime.md measures; the landing's deviation from sim is a figure
+        # here, not a bound (policy continue). The nodes' own figures are measured either way.
+        landing = native[label]["landing"]
+        assert all(f["rc"] == 6 for f in landing["failed"]), landing
+        assert "sim_stop_time_s" not in landing or landing["stop_time_dev"]["n"] == 1, landing
+        for node in ("plant", "controller", "actuator"):
+            fig = native[label]["nodes"][node]
+            assert fig["miss_per_scheduled"]["n"] == 1 and 0 <= fig["miss_per_scheduled"]["median"] <= 1
+            assert 0 < fig["exec_p50_s"]["median"] <= fig["exec_p99_s"]["median"]
+    assert native["auto"]["rc"] in (0, 5) and 0 < native["auto"]["time_scale"] <= 1
+    for node in ("plant", "controller", "actuator"):
+        prof = native["profile"]["nodes"][node]
+        assert prof["cycles"] > 100 and prof["work_us_per_cycle"] > 0 and "models" in prof["us_per_cycle"]
+    assert "### Real time at 1.0 on a native bus (udp_multicast)" in (out / "results.md").read_text()

@@ -16,6 +16,7 @@ from typing import Any, Mapping
 
 import can
 
+from abs_hil import lazy_asammdf
 from abs_hil.bus.codec import DEFAULT_DBC_PATH
 from abs_hil.config.scenario import MDF_INSTALL
 
@@ -28,7 +29,9 @@ class ExportError(Exception):
 
 
 def need_asammdf(what: str) -> Any:
-    """The asammdf module, or an ExportError saying what to install."""
+    """The asammdf module (taken back where the command line deferred it), or an ExportError saying
+    what to install."""
+    lazy_asammdf.restore()
     try:
         import asammdf
     except ImportError:

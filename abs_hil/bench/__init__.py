@@ -84,7 +84,9 @@ def run_bench(cfg: BenchConfig, stream=None, profile: bool = False) -> dict:
         res["realtime"] = bench_realtime(cfg, vcan)
     if "native" in on:
         say("real time at 1.0 over udp_multicast, and a profile of each node's cycle")
-        res["native"] = bench_native(cfg)
+        # udp_multicast reaches whatever network the host is on: only as asked (make bench runs it
+        # in a namespace of its own, scripts/netns_exec.sh)
+        res["native"] = bench_native(cfg) if cfg.bus else {"skipped": "no bus runs (--no-bus)"}
     if "codec" in on:
         res["bus_load"] = {"analytic": analytic_bus_load(Codec.load())}
     if profile:

@@ -55,7 +55,7 @@ class BenchConfig:
     bus_speed_mps: float = 30.0                  # the shorter landing of the bus runs
     virtual_sim_s: float = 2.0                   # virtual bus: the first seconds of it (slow in the guest)
     periods_s: tuple[float, ...] = (0.001, 0.002, 0.005)
-    bus: bool = True                             # the vcan runs (skipped without a vcan0)
+    bus: bool = True                             # the bus runs: vcan0 (skipped without one) and udp_multicast
     run_timeout_s: float = 300.0
     sections: tuple[str, ...] = SECTIONS         # what to measure (`--only`, `--skip`)
 

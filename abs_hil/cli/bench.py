@@ -17,7 +17,8 @@ def add_subparser(subparsers) -> None:
     p.add_argument("--repeat", type=int, default=0, metavar="N", help="repeats of every figure (default: 5 for "
                    "model, codec and platform figures, 3 for landings and bus runs)")
     p.add_argument("--quick", action="store_true", help="a smoke run: tiny counts, one repeat, short landings")
-    p.add_argument("--no-bus", action="store_true", help="skip the vcan0 runs (lock step and real time)")
+    p.add_argument("--no-bus", action="store_true",
+                   help="skip the bus runs (vcan0: lock step and real time; udp_multicast)")
     p.add_argument("--only", default=None, metavar="SECTION,...", help="measure only these sections "
                    "(landing, models, codec, engine, platform, lockstep, realtime, native)")
     p.add_argument("--skip", default=None, metavar="SECTION,...", help="measure all but these sections")

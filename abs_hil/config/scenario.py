@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import importlib.resources
-import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -18,6 +17,7 @@ from typing import Any, Iterable, Mapping
 import yaml
 from can.util import channel2int
 
+from abs_hil import lazy_asammdf
 from abs_hil.config.faults import FaultParams
 from abs_hil.config.tire_tables import anchor_csv_paths, inline_csv_tables
 from abs_hil.params import ScenarioError, build, param, to_dict
@@ -42,7 +42,7 @@ MDF_INSTALL = "pip install 'abs-hil[mdf]'"   # asammdf: python-can's MF4Writer a
 
 def mdf_installed() -> bool:
     """Whether asammdf is importable, without importing it (the nodes load the scenario too)."""
-    return importlib.util.find_spec("asammdf") is not None
+    return lazy_asammdf.installed()
 
 
 @dataclass(frozen=True)
@@ -180,6 +180,16 @@ class Scenario:
         return to_dict(self)
 
 
+# libyaml's parser where PyYAML was built with it (its wheels are), about 9x faster than the pure
+# Python one on a scenario; the same SafeLoader constructors and resolver either way.
+YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def parse_yaml(text: str) -> Any:
+    """yaml.safe_load, through libyaml when it is there."""
+    return yaml.load(text, Loader=YAML_LOADER)
+
+
 def parse_override(text: str) -> tuple[list[str], Any]:
     """'a.b.c=value' -> (['a','b','c'], value parsed as YAML scalar)."""
     if "=" not in text:
@@ -189,7 +199,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not all(parts):
         raise ScenarioError(f"--set {text}: malformed key {key!r}")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
+        value = parse_yaml(raw) if raw.strip() else ""
     except yaml.YAMLError:
         value = raw
     if isinstance(value, bool) and raw.strip().lower() not in ("true", "false"):
@@ -232,7 +242,7 @@ def read_yaml(path: Path) -> dict:
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        data = parse_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

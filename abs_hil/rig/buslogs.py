@@ -15,7 +15,7 @@ from typing import Sequence
 
 import can
 
-from abs_hil.analysis.mdf import fill_mf4
+from abs_hil.analysis.mdf import fill_mf4, need_asammdf
 
 log = logging.getLogger(__name__)
 
@@ -25,6 +25,8 @@ class BusLogs:
         other format's suffix. The .mf4 embeds `dbc_path` (MF4Writer's own attachment)."""
         self.log_path = log_path
         self.live = [can.Logger(str(self.path(fmt))) for fmt in formats if fmt != "mf4"]
+        if "mf4" in formats:
+            need_asammdf("can.log_formats mf4")
         self.mf4 = (can.Logger(str(self.path("mf4")), database=str(dbc_path) if dbc_path else None)
                     if "mf4" in formats else None)
 
