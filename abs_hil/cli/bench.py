@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from abs_hil.exit_status import ExitStatus
+
 
 def add_subparser(subparsers) -> None:
     p = subparsers.add_parser("bench", help="measure model cost, real-time headroom, loop latency, deadline "
@@ -15,9 +17,10 @@ def add_subparser(subparsers) -> None:
     p.add_argument("--repeat", type=int, default=0, metavar="N", help="repeats of every figure (default: 5 for "
                    "model, codec and platform figures, 3 for landings and bus runs)")
     p.add_argument("--quick", action="store_true", help="a smoke run: tiny counts, one repeat, short landings")
-    p.add_argument("--no-bus", action="store_true", help="skip the vcan0 runs (lock step and real time)")
+    p.add_argument("--no-bus", action="store_true",
+                   help="skip the bus runs (vcan0: lock step and real time; udp_multicast)")
     p.add_argument("--only", default=None, metavar="SECTION,...", help="measure only these sections "
-                   "(landing, models, codec, engine, platform, lockstep, realtime)")
+                   "(landing, models, codec, engine, platform, lockstep, realtime, native)")
     p.add_argument("--skip", default=None, metavar="SECTION,...", help="measure all but these sections")
     p.add_argument("--profile", action="store_true", help="also profile an in-process landing with pyinstrument "
                    "(if installed) into raw/profile-landing.txt")
@@ -44,4 +47,4 @@ def _do(args: argparse.Namespace) -> int:
     run_bench(cfg, stream=sys.stderr, profile=args.profile)
     print((cfg.out_dir / "results.md").read_text(), end="")
     print(f"[{cfg.out_dir / 'results.json'}, {cfg.out_dir / 'results.md'}]", file=sys.stderr)
-    return 0
+    return ExitStatus.OK

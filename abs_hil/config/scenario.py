@@ -15,8 +15,11 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping
 
 import yaml
+from can.util import channel2int
 
+from abs_hil import lazy_asammdf
 from abs_hil.config.faults import FaultParams
+from abs_hil.config.tire_tables import anchor_csv_paths, inline_csv_tables
 from abs_hil.params import ScenarioError, build, param, to_dict
 from actuator_node.params import ActuatorParams
 from controller_node.params import ControllerParams
@@ -36,6 +39,13 @@ from plant_node.params import (
 MODEL_SECTIONS = ("aircraft", "aero", "wheel", "tire", "runway")
 # Shipped in the package; the checkout's scenarios/ is a link to this folder.
 SCENARIO_DIR = Path(str(importlib.resources.files("abs_hil") / "data" / "scenarios"))
+LOG_FORMATS = ("log", "asc", "blf", "mf4")   # python-can's writers, chosen by can.Logger from the suffix
+MDF_INSTALL = "pip install 'abs-hil[mdf]'"   # asammdf: python-can's MF4Writer and `abs-hil export --mf4`
+
+
+def mdf_installed() -> bool:
+    """Whether asammdf is importable, without importing it (the nodes load the scenario too)."""
+    return lazy_asammdf.installed()
 
 
 @dataclass(frozen=True)
@@ -45,14 +55,39 @@ class CanParams:
     channel: str = param("vcan0", doc="python-can channel")
     bitrate_bps: int = param(1_000_000, gt=0, doc="nominal bitrate, for the bus-load figure")
     dbc_path: str = param("", doc="DBC file; empty = dbc/abs_hil.dbc")
-    log_formats: tuple[str, ...] = param(("log",), doc="bus logs to record: log (candump), asc, blf")
+    log_formats: tuple[str, ...] = param(("log",), doc="bus logs to record: log (candump), asc, blf, mf4 (ASAM "
+                                         "MDF4 of the raw frames, written from the .log after the landing; needs "
+                                         "abs-hil[mdf])")
 
     def check(self, path: str) -> None:
         for fmt in self.log_formats:
-            if fmt not in ("log", "asc", "blf"):
-                raise ScenarioError(f"{path}.log_formats: {fmt!r} is not one of log, asc, blf")
+            if fmt not in LOG_FORMATS:
+                raise ScenarioError(f"{path}.log_formats: {fmt!r} is not one of {', '.join(LOG_FORMATS)}")
         if "log" not in self.log_formats:
             raise ScenarioError(f"{path}.log_formats: must include 'log' (the summary is computed from it)")
+        if "mf4" in self.log_formats and not mdf_installed():
+            raise ScenarioError(f"{path}.log_formats: mf4 needs asammdf, which is not installed: {MDF_INSTALL}")
+        bus_number = channel2int(self.channel)    # what python-can's MF4Writer stores, in one byte
+        if "mf4" in self.log_formats and bus_number is not None and not 0 <= bus_number <= 255:
+            raise ScenarioError(f"{path}.channel: {self.channel!r} ends in {bus_number}, the MF4's bus channel number "
+                                "(log_formats mf4), which must be 0-255")
+
+
+@dataclass(frozen=True)
+class CpuParams:
+    """Which CPUs each process of the rig may run on (os.sched_setaffinity); empty: the OS's choice.
+    On a host with few cores, a node that keeps its own core is never queued behind another
+    (docs/realtime.md)."""
+    plant: tuple[int, ...] = param((), doc="CPUs the plant node may run on, e.g. [1]; [] = any")
+    controller: tuple[int, ...] = param((), doc="CPUs the controller node may run on; [] = any")
+    actuator: tuple[int, ...] = param((), doc="CPUs the actuator node may run on; [] = any")
+    recorder: tuple[int, ...] = param((), doc="CPUs the recorder's thread (in abs-hil run) may run on; [] = any")
+
+    def check(self, path: str) -> None:
+        for name in ("plant", "controller", "actuator", "recorder"):
+            for cpu in getattr(self, name):
+                if cpu < 0:
+                    raise ScenarioError(f"{path}.{name}: CPU {cpu} is out of range (must be >= 0)")
 
 
 @dataclass(frozen=True)
@@ -86,11 +121,13 @@ class ClockParams:
                                       "release this many periods after the plant is ready (at least the warm-up "
                                       "and one period); a node busy past it is a start-up failure")
     frame_timeout_s: float = param(2.0, gt=0, doc="lock-step: longest wait (wall) for a frame before giving up")
-    startup_timeout_s: float = param(15.0, gt=0, doc="longest wait (wall) for the other nodes to come up")
+    startup_timeout_s: float = param(60.0, gt=0, doc="longest wait (wall) for the other nodes to come up (a "
+                                     "loaded UML guest took more than 15 s to start a node)")
     response_offset: float = param(0.25, gt=0, lt=0.5, doc="real time: controller and actuator cycles start "
                                    "this fraction of a period after their input's first frame")
     feedback_sample: float = param(0.85, gt=0.5, lt=1, doc="real time: the plant reads the torque feedback "
                                    "this fraction of a period after sending its speeds, then integrates")
+    cpus: CpuParams = param(default_factory=CpuParams)
 
     def check(self, path: str) -> None:
         if isinstance(self.time_scale, str):
@@ -149,6 +186,16 @@ class Scenario:
         return to_dict(self)
 
 
+# libyaml's parser where PyYAML was built with it (its wheels are), about 9x faster than the pure
+# Python one on a scenario; the same SafeLoader constructors and resolver either way.
+YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def parse_yaml(text: str) -> Any:
+    """yaml.safe_load, through libyaml when it is there."""
+    return yaml.load(text, Loader=YAML_LOADER)
+
+
 def parse_override(text: str) -> tuple[list[str], Any]:
     """'a.b.c=value' -> (['a','b','c'], value parsed as YAML scalar)."""
     if "=" not in text:
@@ -158,7 +205,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not all(parts):
         raise ScenarioError(f"--set {text}: malformed key {key!r}")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
+        value = parse_yaml(raw) if raw.strip() else ""
     except yaml.YAMLError:
         value = raw
     if isinstance(value, bool) and raw.strip().lower() not in ("true", "false"):
@@ -182,11 +229,15 @@ def apply_override(data: dict, parts: list[str], value: Any) -> None:
     node[parts[-1]] = value
 
 
+# Merged as one value, not key by key: the controller's own table replaces the plant's whole.
+WHOLE_VALUES = ("table",)
+
+
 def _merged(base: Any, top: Any) -> Any:
     if isinstance(base, Mapping) and isinstance(top, Mapping):
         out = dict(base)
         for k, v in top.items():
-            out[k] = _merged(base.get(k), v) if k in base else v
+            out[k] = _merged(base.get(k), v) if k in base and k not in WHOLE_VALUES else v
         return out
     return top
 
@@ -197,7 +248,7 @@ def read_yaml(path: Path) -> dict:
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        data = parse_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -233,12 +284,25 @@ def from_mapping(mapping: Mapping[str, Any], overrides: Iterable[str] = ()) -> S
         raise ScenarioError("controller.model: expected a mapping")
     # The controller's model copy equals the plant's unless overridden key by key.
     controller["model"] = _merged({k: data.get(k) or {} for k in MODEL_SECTIONS}, model_over)
+    tire_over = model_over.get("tire")
+    if isinstance(tire_over, Mapping) and tire_over.get("model", "table") != "table" and "table" not in tire_over:
+        # the controller's own curve is another model: the plant's table is not its to copy
+        model_tire = controller["model"].get("tire")
+        if isinstance(model_tire, dict):
+            model_tire.pop("table", None)
     data["controller"] = controller
+    inline_csv_tables(data)
     return build(Scenario, data)
 
 
-def load_scenario(scenario: str | Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
-    path = resolve_path(scenario)
+def read_scenario_file(path: Path) -> dict:
+    """A scenario file's data, named after the file unless it names itself, its friction tables'
+    CSV paths taken from its folder."""
     data = read_yaml(path)
     data.setdefault("name", path.stem)
-    return from_mapping(data, overrides)
+    anchor_csv_paths(data, path.parent)
+    return data
+
+
+def load_scenario(scenario: str | Path | None = None, overrides: Iterable[str] = ()) -> Scenario:
+    return from_mapping(read_scenario_file(resolve_path(scenario)), overrides)

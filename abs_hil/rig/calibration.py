@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from abs_hil.config.scenario import Scenario, from_mapping
-from abs_hil.node.link import LATE_START_EXIT
+from abs_hil.exit_status import ExitStatus
 
 log = logging.getLogger(__name__)
 
@@ -40,7 +40,7 @@ log = logging.getLogger(__name__)
 class CalibrationError(Exception):
     """The calibration burst did not run; the message says why (and the exit code is the burst's)."""
 
-    def __init__(self, message: str, exit_code: int = 2):
+    def __init__(self, message: str, exit_code: int = ExitStatus.BAD_INPUT):
         super().__init__(message)
         self.exit_code = exit_code
 
@@ -67,8 +67,12 @@ def resolve_time_scale(scn: Scenario, work_dir: Path) -> TimeScale:
 def calibrate(scn: Scenario, work_dir: Path) -> TimeScale:
     c = scn.clock
     period = scn.plant.frame_period_s
+    # Exit 6 (the recorder lost frames) is a measurement too: the burst measures the nodes' cycle,
+    # and the scale it picks leaves the recorder 1 / calibration_utilisation times the time (seen
+    # over udp_multicast on a loaded host: 45 frames lost, the whole calibration failed).
     _, lock = _burst(scn, work_dir / "lockstep", ["clock.mode=lockstep"], c.calibration_cycles,
-                  TimeScale(1.0, "lockstep", "calibration"))
+                     TimeScale(1.0, "lockstep", "calibration"),
+                     accept=(ExitStatus.OK, ExitStatus.RESULT_FAILED, ExitStatus.RECORDER_LOST_FRAMES))
     plant = lock["plant"]
     try:
         cycles, wall_s = int(plant["loop_cycles"]), float(plant["loop_wall_per_cycle_s"]) * int(plant["loop_cycles"])
@@ -88,7 +92,8 @@ def calibrate(scn: Scenario, work_dir: Path) -> TimeScale:
                                     f"exceeds {cpus} CPU{'s' if cpus > 1 else ''} x the {period * 1e3:g} ms period")
     burst, real = _burst(scn, work_dir / "realtime", ["clock.mode=realtime", "clock.overrun_policy=continue"],
                   c.calibration_realtime_cycles, TimeScale(1.0, "set", "calibration at 1.0"),
-                  accept=(0, 1, 6, LATE_START_EXIT))
+                  accept=(ExitStatus.OK, ExitStatus.RESULT_FAILED, ExitStatus.RECORDER_LOST_FRAMES,
+                          ExitStatus.LATE_START))
     if burst["reason"].startswith("start-up failure"):
         return _why_not_one(scaled, f"1.0 not kept: {burst['reason']}")
     held, what = realtime_burst_verdict(real, period, c.calibration_max_miss_rate,
@@ -103,7 +108,7 @@ def calibrate(scn: Scenario, work_dir: Path) -> TimeScale:
 
 
 def _burst(scn: Scenario, work_dir: Path, sets: list[str], cycles: int, time_scale: TimeScale,
-           accept: tuple[int, ...] = (0, 1)) -> tuple[dict, dict[str, dict]]:
+           accept: tuple[int, ...] = (ExitStatus.OK, ExitStatus.RESULT_FAILED)) -> tuple[dict, dict[str, dict]]:
     """Land the whole rig for `cycles` plant cycles (ended ABORTED by design): the run's summary and
     each node's statistics. `accept`: the exit codes that are a measurement (1: the burst ends
     ABORTED by design), not a failure."""

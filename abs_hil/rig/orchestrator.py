@@ -1,8 +1,9 @@
 """`abs-hil run`: the three node processes on the bus, a recorder, and the run folder.
 
 The recorder is python-can's own: a `can.Notifier` feeding `can.Logger` writers (candump
-`.log`, optionally `.asc`/`.blf`) and a progress listener. The summary is computed from the
-decoded log afterwards, never from a node's memory.
+`.log`, optionally `.asc`/`.blf`; an `.mf4` is written from the `.log` after the landing, `buslogs`)
+and a progress listener. The summary is computed from the decoded log afterwards, never from a
+node's memory.
 """
 
 from __future__ import annotations
@@ -34,14 +35,17 @@ from abs_hil.bus.interface import open_bus
 from abs_hil.bus.load import measured_load
 from abs_hil.config.scenario import Scenario
 from abs_hil.console import is_terminal
-from abs_hil.node.clock import LATE_START_WORDS, drop_realtime_priority, set_realtime_priority
-from abs_hil.node.link import (
-    LATE_START_EXIT,
-    MAX_TIME_REACHED,
-    NODE_LATE_START_EXIT,
-    RealtimeNotHeld,
+from abs_hil.exit_status import ExitStatus, NodeExit
+from abs_hil.node.clock import (
+    LATE_START_WORDS,
+    check_cpus,
+    drop_realtime_priority,
+    set_cpu_affinity,
+    set_realtime_priority,
 )
+from abs_hil.node.link import MAX_TIME_REACHED
 from abs_hil.params import ScenarioError
+from abs_hil.rig.buslogs import BusLogs
 from abs_hil.rig.calibration import CalibrationError, TimeScale, realtime_verdict, resolve_time_scale
 from plant_node.dynamics import slip_ratio
 
@@ -278,6 +282,8 @@ def check_only(scn: Scenario, only: Sequence[str]) -> None:
     if "plant" not in only:
         raise ScenarioError("--only: the plant runs in the rig; an external node can take the controller's or "
                             "the actuator's place")
+    for name in ("plant", "controller", "actuator", "recorder"):    # before any node starts on them
+        check_cpus(getattr(scn.clock.cpus, name), f"clock.cpus.{name}")
     for f in scn.faults:
         if f.kind == "kill" and f.node not in only:
             raise ScenarioError(f"--only: a kill fault needs the {f.node} node started here")
@@ -285,8 +291,8 @@ def check_only(scn: Scenario, only: Sequence[str]) -> None:
         raise ScenarioError("--only: with an external node, set clock.time_scale (1.0 for a real ECU) or use "
                             "clock.mode=lockstep; calibration needs every node")
 
-def interrupted(caught: list[str]) -> tuple[str, int]:
-    return f"interrupted by {caught[0]}", 130 if caught[0] == "SIGINT" else 143
+def interrupted(caught: list[str]) -> tuple[str, ExitStatus]:
+    return f"interrupted by {caught[0]}", ExitStatus.SIGINT if caught[0] == "SIGINT" else ExitStatus.SIGTERM
 
 
 def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | None,
@@ -306,11 +312,15 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
     scenario_path.write_text(yaml.safe_dump(scn.as_dict(), sort_keys=False))
     # The recorder's thread runs just below the nodes: it must keep up, but never delay a cycle.
     scheduling = set_realtime_priority(scn.clock.realtime_priority - 1) if realtime else "off"
+    # ... and on its own CPUs if told: the Notifier's thread takes this thread's affinity when it
+    # starts, and this thread gets its own back before it starts the nodes, which must not inherit it.
+    own_cpus = os.sched_getaffinity(0) if scn.clock.cpus.recorder else None
+    set_cpu_affinity(scn.clock.cpus.recorder, "clock.cpus.recorder")
     bus = open_bus(scn.can)   # the recorder receives every id
     _enlarge_receive_buffer(bus)
     log_path = run_dir / "bus.log"
-    writers = [can.Logger(str(run_dir / f"bus.{fmt}")) for fmt in scn.can.log_formats]
-    listeners: list[can.Listener] = list(writers)
+    logs = BusLogs(log_path, scn.can.log_formats, codec.path)
+    listeners: list[can.Listener] = list(logs.live)
     prog = Progress(codec, scn) if progress else None
     if prog:
         listeners.append(prog)
@@ -319,8 +329,10 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
     seen = FrameCount()
     listeners.append(seen)
     notifier = can.Notifier(bus, listeners, timeout=0.1)
+    if own_cpus is not None:
+        os.sched_setaffinity(0, own_cpus)
     procs: dict[str, subprocess.Popen] = {}
-    reason, code = "stopped", 0
+    reason, code = "stopped", ExitStatus.OK
     wall0 = time.monotonic()
     budget_s = scn.clock.startup_timeout_s + 5 * scn.plant.max_time_s / scale + 60
     epoch = time.monotonic()   # one schedule origin for all nodes (CLOCK_MONOTONIC is shared)
@@ -355,22 +367,22 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
             bus_faults.update(sim_clock.now(), procs)
             dead = [(n, p.returncode) for n, p in procs.items()
                     if p.poll() is not None and n not in bus_faults.killed]
-            if any(n == "plant" and rc == 0 for n, rc in dead):
+            if any(n == "plant" and rc == NodeExit.OK for n, rc in dead):
                 break
             # The controller and actuator may exit 0 on their own once the plant announces the end.
-            failed = [(n, rc) for n, rc in dead if rc != 0]
+            failed = [(n, rc) for n, rc in dead if rc != NodeExit.OK]
             if failed:
                 n, rc = failed[0]
                 last = _last_line(run_dir / f"{n}.out")
-                if rc == RealtimeNotHeld.exit_code and last:
-                    reason, code = last.split("error: ", 1)[-1], 5     # the node's own line says it all
-                elif rc == NODE_LATE_START_EXIT and LATE_START_WORDS in last:   # (a node's own code 6 alone is not)
-                    reason, code = f"start-up failure: {last.split('error: ', 1)[-1]}", LATE_START_EXIT
+                if rc == NodeExit.REALTIME_NOT_HELD and last:
+                    reason, code = last.split("error: ", 1)[-1], ExitStatus.REALTIME_NOT_HELD  # its line says it all
+                elif rc == NodeExit.LATE_START and LATE_START_WORDS in last:   # (a node's own code 6 alone is not)
+                    reason, code = f"start-up failure: {last.split('error: ', 1)[-1]}", ExitStatus.LATE_START
                 else:
-                    reason, code = f"{n} node died (exit code {rc}){': ' + last if last else ''}", 3
+                    reason, code = f"{n} node died (exit code {rc}){': ' + last if last else ''}", ExitStatus.NODE_DIED
                 break
             if time.monotonic() - wall0 > budget_s:
-                reason, code = f"run exceeded {budget_s:.0f} s of wall time", 4
+                reason, code = f"run exceeded {budget_s:.0f} s of wall time", ExitStatus.WALL_TIME_EXCEEDED
                 break
         # The plant has announced the end; the others follow on their own, or are stopped.
         deadline = time.monotonic() + GRACE_S
@@ -384,17 +396,17 @@ def _land(scn: Scenario, run_dir: Path, progress: bool, time_scale: TimeScale | 
         _stop(procs)
         drain(seen)             # the last frames on the socket reach the writers
         notifier.stop(timeout=1.0)
-        for w in writers:
-            w.stop()           # flushes and closes: the log is decodable up to this moment
+        logs.stop_live()       # flushes and closes: the log is decodable up to this moment
         bus.shutdown()
         if prog:
             prog.finish()
         drop_realtime_priority()
     wall_s = time.monotonic() - wall0
+    logs.write_deferred()      # after the landing's wall time
     summary = bus_summary(scn, codec, run_dir, log_path, reason, wall_s, bus_faults.log, time_scale, scheduling)
-    if code == 0 and not summary["stopped"]:
-        code = (5 if summary["reason"].startswith("real time not held") else
-                6 if summary["recorder_lost_frames"] else 1)
+    if code == ExitStatus.OK and not summary["stopped"]:
+        code = (ExitStatus.REALTIME_NOT_HELD if summary["reason"].startswith("real time not held") else
+                ExitStatus.RECORDER_LOST_FRAMES if summary["recorder_lost_frames"] else ExitStatus.RESULT_FAILED)
     return summary, code
 
 
