@@ -29,9 +29,11 @@ def generated_line(source: str) -> str:
 
 def default_cell(value: Any) -> str:
     """A default as one would write it in a scenario file: lists and mappings in YAML's flow
-    style, the empty string as "" (an empty code span would not render)."""
+    style, the empty string as "" (an empty code span would not render), None as null."""
     if isinstance(value, str):
         return value if value else '""'
+    if value is None:
+        return "null"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (tuple, list, dict)):
