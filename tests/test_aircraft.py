@@ -212,6 +212,54 @@ def test_the_four_wheel_integrator_lands_runway_patches_bit_for_bit():
         assert np.array_equal(fast.trace[name], full.trace[name]), name
 
 
+# -- friction tables on the aircraft ---------------------------------------------------------------
+
+TABLE = {"model": "table", "table": {"slip": [0.0, 0.05, 0.1, 0.2, 0.6, 1.0], "mu": [0.0, 0.6, 0.85, 0.8, 0.6, 0.5]}}
+TABLE_SET = "{model: table, table: {slip: [0.0, 0.05, 0.1, 0.2, 0.6, 1.0], mu: [0.0, 0.6, 0.85, 0.8, 0.6, 0.5]}}"
+
+
+def test_a_sided_segment_and_a_worn_wheel_take_a_table():
+    runway = build(RunwayParams, {"segments": [{"from_m": 0, "side": "left", "tire": TABLE}]}, "runway")
+    dry = build(TireParams, DRY)
+    left, right = Runway(dry, runway, "left"), Runway(dry, runway, "right", mu_scale=0.5)
+    table = build(TireParams, TABLE)
+    assert type(left.curves[0]).__name__ == "TableFriction"
+    assert left.curves[0].mu_star == table.peak_mu and left.curves[0].lambda_star == table.optimal_slip
+    assert right.curves[0].mu_star == pytest.approx(0.5 * Runway(dry).curves[0].mu_star)
+    worn = Runway(table, None, "left", mu_scale=0.5).curves[0]      # a worn wheel on a table: its points halved
+    assert worn.mu(0.1) == pytest.approx(0.5 * 0.85) and worn.mu_star == pytest.approx(0.5 * table.peak_mu)
+
+
+def test_a_wheels_own_table_from_a_csv_file_next_to_the_scenario(tmp_path):
+    (tmp_path / "worn.csv").write_text("slip,mu\n0.0,0.0\n0.1,0.5\n0.3,0.45\n1.0,0.3\n")
+    (tmp_path / "scn.yaml").write_text(
+        "aircraft:\n  wheels:\n    - {gear: left, tire: {model: table, table: {csv_path: worn.csv}}}\n"
+        "    - {gear: left}\n    - {gear: right}\n    - {gear: right}\n"
+        "initial: {aircraft_speed_mps: 30.0, wheel_ground_speed_mps: 30.0}\n")
+    scn = load_scenario(tmp_path / "scn.yaml")
+    tire = scn.aircraft.wheels[0].tire
+    assert tire.table.slip == (0.0, 0.1, 0.3, 1.0) and tire.table.source == str((tmp_path / "worn.csv").resolve())
+    plant = make_plant(scn)
+    assert not plant.symmetric
+    plant.advance(3000.0, 500)
+    one = plant.wheel_outputs()[0]
+    assert one.mu == plant.surfaces[0].curve.mu(one.slip) and one.lambda_star == tire.optimal_slip
+
+
+@pytest.mark.slow
+def test_the_four_wheel_integrator_lands_a_table_runway_bit_for_bit():
+    """A table under the whole aircraft, and a table segment across both halves: the W-wheel
+    integrator's table (its Pchip called) lands as the one-wheel loop's (inlined), bit for bit."""
+    sets = ["actuator.model=ideal", "initial.aircraft_speed_mps=20", "initial.wheel_ground_speed_mps=20",
+            f"tire={TABLE_SET}", f"runway.segments=[{{from_m: 12, tire: {{model: burckhardt}}}}, "
+            f"{{from_m: 22, tire: {TABLE_SET[:-1]}, mu_scale: 0.6}}}}]"]
+    fast = run_landing(load_scenario("paper", sets))
+    full = run_landing(load_scenario("paper", sets + ["plant.symmetric_shortcut=false"]))
+    assert fast.stopped and float(fast.trace["distance_m"][-1]) > 25.0     # past both changes
+    for name in fast.trace:
+        assert np.array_equal(fast.trace[name], full.trace[name]), name
+
+
 # -- lateral and yaw motion ------------------------------------------------------------------------
 
 def test_tyre_side_force_and_the_friction_circle_by_hand():
