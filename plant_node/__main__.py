@@ -61,6 +61,23 @@ def run(scn, codec, args) -> dict:
     def feedback_came() -> bool:    # made once, not per cycle: the loop is the hot path
         return link.accepted["ACTUATOR_Feedback"] >= answered
 
+    # clock.plant_feedback latest: the torque is sampled at the release, from what the idle wait
+    # received, so the cycle never waits on the chain; answer: once this cycle's answer has come.
+    sample_at_release = not lockstep and scn.clock.plant_feedback == "latest"
+
+    def sample_feedback(torque: float) -> float:
+        """The newest accepted feedback's torque (held when feedback stops coming), and its E2E
+        timeout and hold counted, for the status and diagnostic frames."""
+        nonlocal holding, hold_cycles
+        link.resumed_s = clock.resumed_s
+        fb = link.latest.get("ACTUATOR_Feedback")
+        if fb is not None:
+            torque = fb.signals["TORQUE_MEAS"]
+        link.timed_out("ACTUATOR_Feedback")
+        holding = link.stale("ACTUATOR_Feedback", scn.e2e.timeout_cycles)
+        hold_cycles += holding
+        return torque
+
     def send_diag(out, stopped: bool = False) -> None:
         lam = plant.friction.lambda_star
         region = Region.STOPPED if stopped else region_of(out.slip, lam, lam + k_b)
@@ -96,6 +113,9 @@ def run(scn, codec, args) -> dict:
                 break
             if not lockstep:
                 clock.wait(idle=link.idle)
+                if sample_at_release:
+                    link.now_s = clock.sim_time_s()
+                    torque = sample_feedback(torque)
             # Time first: a log reader dates each speed frame from the PLANT_SimTime before it.
             if k % DIAG_EVERY_CYCLES == 0:
                 link.send("PLANT_SimTime", {"SIM_TIME": out.time_s, "LANDING_STATE": LandingState.BRAKING})
@@ -112,7 +132,7 @@ def run(scn, codec, args) -> dict:
                     raise NodeFailure(f"lock-step: no ACTUATOR_Feedback for cycle {k} within "
                                       f"{scn.clock.frame_timeout_s} s", link.stats(exit_reason="peer lost"))
                 torque = fb.signals["TORQUE_MEAS"]
-            else:
+            elif not sample_at_release:
                 # Sample the feedback once this cycle's answer to the speeds has come, and at the
                 # latest late in the cycle (clock.feedback_sample), so that integrating t_k -> t_k+1
                 # ends before the next release. The actuator sends one feedback per cycle, so the
@@ -122,13 +142,7 @@ def run(scn, codec, args) -> dict:
                 answered = link.accepted["ACTUATOR_Feedback"] + 1
                 clock.pause_until(scn.clock.feedback_sample, idle=link.idle, done=feedback_came)
                 link.now_s = clock.sim_time_s() + scn.clock.feedback_sample * period
-                link.resumed_s = clock.resumed_s
-                fb = link.latest.get("ACTUATOR_Feedback")
-                if fb is not None:
-                    torque = fb.signals["TORQUE_MEAS"]   # held when feedback stops coming
-                link.timed_out("ACTUATOR_Feedback")          # E2E timeout count, for the status frame
-                holding = link.stale("ACTUATOR_Feedback", scn.e2e.timeout_cycles)
-                hold_cycles += holding
+                torque = sample_feedback(torque)
             plant.advance(torque, steps)
             if not lockstep:
                 clock.end_cycle()

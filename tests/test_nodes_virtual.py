@@ -204,3 +204,26 @@ def test_start_up_announcements_are_paced_on_the_clock_not_on_arrivals(monkeypat
     finally:
         link.close()
     assert sent == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.05], abs=1e-9)
+
+
+@pytest.mark.parametrize("mode", ["answer", "latest"])
+def test_the_plant_waits_for_this_cycles_answer_or_takes_the_latest_at_its_release(tmp_path, monkeypatch, mode):
+    """clock.plant_feedback: `answer` pauses each real-time plant cycle until the actuator has
+    answered its speeds; `latest` integrates with what it has at the release and never pauses, so
+    its cycle is its own work and not the chain's. Both land, on held feedback never."""
+    from abs_hil.node.clock import DeadlineClock
+    pauses: list[str] = []
+    pause_until = DeadlineClock.pause_until
+
+    def counted(self, *args, **kwargs):
+        pauses.append(self.node)
+        return pause_until(self, *args, **kwargs)
+    monkeypatch.setattr(DeadlineClock, "pause_until", counted)
+    _, _, results = land_on_virtual_bus(tmp_path / "bus.log", f"abs-hil-feedback-{mode}",
+                                     ["clock.mode=realtime", "clock.time_scale=0.2", "clock.overrun_policy=continue",
+                                      f"clock.plant_feedback={mode}", "initial.aircraft_speed_mps=3",
+                                      "initial.wheel_ground_speed_mps=3"])
+    plant = results["plant"]
+    assert plant["exit_reason"] == "stopped", plant
+    assert plant["feedback_hold_cycles"] == 0
+    assert pauses.count("plant") == (plant["cycles"] if mode == "answer" else 0)

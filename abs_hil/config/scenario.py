@@ -122,8 +122,15 @@ class ClockParams:
                                      "loaded UML guest took more than 15 s to start a node)")
     response_offset: float = param(0.25, gt=0, lt=0.5, doc="real time: controller and actuator cycles start "
                                    "this fraction of a period after their input's first frame")
-    feedback_sample: float = param(0.85, gt=0.5, lt=1, doc="real time: the plant reads the torque feedback "
-                                   "this fraction of a period after sending its speeds, then integrates")
+    feedback_sample: float = param(0.85, gt=0.5, lt=1, doc="real time, plant_feedback answer: the plant reads the "
+                                   "torque feedback this fraction of a period after sending its speeds at the "
+                                   "latest, then integrates")
+    plant_feedback: str = param("answer", choices=("answer", "latest"), doc="real time: the torque the plant "
+                                "integrates a cycle with. answer: the actuator's answer to this cycle's speeds, "
+                                "waited for (as lock step and sim: no delay more), so the plant's cycle spans "
+                                "the chain; latest: the newest feedback at the release, the answer to the last "
+                                "cycle's speeds (one period more of loop delay, as a HIL target samples its "
+                                "inputs), so the plant's cycle is its own work")
     cpus: CpuParams = param(default_factory=CpuParams)
 
     def check(self, path: str) -> None:
