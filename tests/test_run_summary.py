@@ -1,13 +1,15 @@
 """The bus run's summary says when its log or its nodes lost frames (no bus needed: a written log)."""
 
 import json
+import os
+import socket
 
 import can
 import pytest
 
 from abs_hil.bus.codec import Codec
 from abs_hil.config.scenario import load_scenario
-from abs_hil.rig.orchestrator import bus_summary
+from abs_hil.rig.orchestrator import _enlarge_receive_buffer, bus_summary
 from plant_node.states import LandingState
 
 
@@ -117,3 +119,34 @@ def test_the_one_line_result_says_plainly_when_it_ran_in_true_real_time():
     assert one_line(dict(base, time_scale=1.0)).endswith("real time held at time scale 1 (true real time: not scaled)")
     assert one_line(dict(base, time_scale=0.13)).endswith("real time held at time scale 0.13")
     assert "true real time" not in one_line(dict(base, time_scale=1.0, realtime_held=False))
+
+
+def test_the_recorders_receive_queue_is_deepened_through_the_bus_file_descriptor():
+    """Whatever socket the bus holds (socketcan's, udp_multicast's), `BusABC.fileno` reaches it: the
+    recorder's queue ends at least as deep as SO_RCVBUF alone makes it (SO_RCVBUFFORCE, as root,
+    deeper), and a bus without a descriptor (virtual) is left alone."""
+    class SocketBus:
+        def __init__(self):
+            self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)     # never bound: no traffic
+
+        def fileno(self):
+            return self.sock.fileno()
+
+    class NoDescriptor:
+        def fileno(self):
+            raise NotImplementedError
+
+    bus, plain = SocketBus(), socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        before = bus.sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+        plain.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 32 << 20)
+        _enlarge_receive_buffer(bus)
+        after = bus.sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+        assert after >= plain.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+        if os.geteuid() == 0:
+            assert after > before and after >= 32 << 20
+        bus.sock.getsockname()            # the bus's own socket is still open
+    finally:
+        bus.sock.close()
+        plain.close()
+    _enlarge_receive_buffer(NoDescriptor())

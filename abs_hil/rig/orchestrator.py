@@ -422,19 +422,28 @@ def _not_run(scn: Scenario, run_dir: Path, reason: str) -> dict:
 def _enlarge_receive_buffer(bus: can.BusABC, size: int = 32 << 20) -> None:
     """The recorder must not lose frames while it writes: give its socket a deep queue.
 
-    SO_RCVBUFFORCE (root) passes net.core.rmem_max; SO_RCVBUF is the fallback for users.
+    SO_RCVBUFFORCE (root) passes net.core.rmem_max; SO_RCVBUF is the fallback for users. Through
+    the bus's file descriptor (python-can's `BusABC.fileno`), so that it reaches socketcan's socket
+    and udp_multicast's alike; a bus without one (virtual) has no queue to deepen.
     """
-    sock = getattr(bus, "socket", None)
-    if sock is None:
+    try:
+        fd = bus.fileno()
+    except NotImplementedError:
         return
-    # Python's socket module lacks SO_RCVBUFFORCE (33 in <asm-generic/socket.h>); without it the
-    # buffer stays at net.core.rmem_max (~200 kB, a few hundred frames) and a flood overflows it.
-    for opt in (getattr(socket, "SO_RCVBUFFORCE", 33), socket.SO_RCVBUF):
-        try:
-            sock.setsockopt(socket.SOL_SOCKET, opt, size)
-            return
-        except OSError:
-            continue
+    if fd < 0:
+        return
+    sock = socket.socket(fileno=os.dup(fd))    # a second handle on the same socket, closed below
+    try:
+        # Python's socket module lacks SO_RCVBUFFORCE (33 in <asm-generic/socket.h>); without it the
+        # buffer stays at net.core.rmem_max (~200 kB, a few hundred frames) and a flood overflows it.
+        for opt in (getattr(socket, "SO_RCVBUFFORCE", 33), socket.SO_RCVBUF):
+            try:
+                sock.setsockopt(socket.SOL_SOCKET, opt, size)
+                return
+            except OSError:
+                continue
+    finally:
+        sock.close()
 
 
 def _last_line(path: Path) -> str:
