@@ -7,7 +7,9 @@ whatever it misses (`clock.overrun_policy=continue`):
   - per node: deadline misses per scheduled cycle, lateness p50/p99/max, execution p50/p99, CPU
     time and involuntary context switches per cycle (getrusage, the node's stats);
   - the recorder's lost frames, and the landing against `sim`;
-  - the same with each process on CPUs of its own (`clock.cpus`), where the host has two or more;
+  - the same with each process on CPUs of its own (`clock.cpus`), where the host has two or more,
+    and with the plant integrating on the newest feedback at its release (`clock.plant_feedback:
+    latest`);
   - what `clock.time_scale: auto` picks here, and its one line;
   - one landing with every node under cProfile (`--profile`), its time per cycle by layer (python-can,
     the socket calls, msgpack, the codec and E2E, the node's link and clock, the models) and the calls
@@ -31,6 +33,8 @@ from abs_hil.bench.stats import spread
 
 UDP_SETS = ["can.interface=udp_multicast", "can.channel=239.74.163.2"]
 AT_ONE = ["clock.time_scale=1.0", "clock.overrun_policy=continue"]
+LATEST = ["clock.plant_feedback=latest"]     # the plant's cycle without the chain (docs/realtime.md)
+PLACEMENT = {"plain": "any CPU", "pinned": "own CPUs", "latest": "any CPU, plant_feedback latest"}
 
 
 def udp_reachable() -> str:
@@ -96,16 +100,18 @@ def bench_native(cfg: BenchConfig) -> dict:
     raw = cfg.out_dir / "raw"
     base = [*cfg.bus_sets(), *UDP_SETS]
     pinned = pinned_sets()
-    plain_runs, pinned_runs = [], []
-    for i in range(cfg.bus_repeats):          # interleaved, so a slow spell of the host hits both
+    plain_runs, pinned_runs, latest_runs = [], [], []
+    for i in range(cfg.bus_repeats):          # interleaved, so a slow spell of the host hits each
         plain_runs.append(_run_rig([*base, *AT_ONE], raw / f"native-1.0-{i}", cfg.run_timeout_s))
         if pinned:
             pinned_runs.append(_run_rig([*base, *AT_ONE, *pinned], raw / f"native-1.0-pinned-{i}", cfg.run_timeout_s))
+        latest_runs.append(_run_rig([*base, *AT_ONE, *LATEST], raw / f"native-1.0-latest-{i}", cfg.run_timeout_s))
     out: dict[str, Any] = {"scenario": cfg.bus_label() + ", udp_multicast, time scale 1.0, overrun policy continue",
                            "sets": [*base, *AT_ONE]}
     out["plain"] = {"nodes": _node_figures(plain_runs), "landing": _landing_figures(plain_runs)}
     if pinned:
         out["pinned"] = {"sets": pinned, "nodes": _node_figures(pinned_runs), "landing": _landing_figures(pinned_runs)}
+    out["latest"] = {"sets": LATEST, "nodes": _node_figures(latest_runs), "landing": _landing_figures(latest_runs)}
     auto = _run_rig(base, raw / "native-auto", cfg.run_timeout_s)
     s = auto.get("summary", {})
     out["auto"] = {"time_scale": s.get("time_scale"), "reason": s.get("time_scale_reason"),
@@ -190,21 +196,21 @@ def render_native(native: dict) -> list[str]:
     def us(fig) -> str:
         return "–" if fig.get("median") is None else f"{fig['median'] * 1e6:.0f}"
 
-    for label in ("plain", "pinned"):
+    for label in PLACEMENT:
         if label not in native:
             continue
         for n, f in native[label]["nodes"].items():
             miss = f["miss_per_scheduled"]
             rate = "–" if miss["median"] is None else f"{miss['median'] * 100:.3f} %"
-            L.append(f"| {n} | {'own CPUs' if label == 'pinned' else 'any CPU'} | {rate} (n {miss['n']}) | "
+            L.append(f"| {n} | {PLACEMENT[label]} | {rate} (n {miss['n']}) | "
                      f"{us(f['lateness_p50_s'])} / {us(f['lateness_p99_s'])} / {us(f['lateness_max_s'])} us | "
                      f"{us(f['exec_p50_s'])} / {us(f['exec_p99_s'])} us | {us(f['cpu_per_cycle_s'])} us | "
                      f"{(f['involuntary_ctx_switches_per_cycle']['median'] or 0):.3f} |")
-    for label in ("plain", "pinned"):
+    for label in PLACEMENT:
         ld = native.get(label, {}).get("landing", {})
         if "stop_time_dev" in ld:
             lost = ld["recorder_lost_frames"]
-            L.append(f"\nLanding ({'own CPUs' if label == 'pinned' else 'any CPU'}) against sim "
+            L.append(f"\nLanding ({PLACEMENT[label]}) against sim "
                      f"({ld['sim_stop_time_s']:.3f} s / {ld['sim_stop_distance_m']:.1f} m): stop time "
                      f"{ld['stop_time_dev']['median'] * 100:+.3f} %, distance "
                      f"{ld['stop_distance_dev']['median'] * 100:+.3f} % (medians); recorder lost "
