@@ -266,10 +266,20 @@ def _pid_of(node: str, run_dir: Path, timeout_s: float = 120) -> int:
     raise AssertionError(f"no {node} process for {run_dir}")
 
 
+def _plant_wall_period_s(pid: int) -> float:
+    """The plant's period in wall seconds: the paper's 1 ms over the time scale on its command line
+    (`--time-scale`, what calibration picked for this run)."""
+    args = Path(f"/proc/{pid}/cmdline").read_bytes().decode().split("\0")
+    return 1e-3 / float(args[args.index("--time-scale") + 1])
+
+
 def _stall_plant_mid_landing(run_dir: Path, proc: subprocess.Popen, stall_s: float = 1.0) -> None:
-    """SIGSTOP the plant once the landing is under way, SIGCONT it stall_s of wall time later."""
+    """SIGSTOP the plant once the landing is under way, SIGCONT it stall_s of wall time later, or
+    30 of its periods (past clock.max_lateness_periods, 20) where those are longer: a guest that
+    calibrated beside a busy one ran at 0.019, 53 ms a period, and 1 s was 19 of them."""
     import signal
     pid = _pid_of("plant", run_dir)
+    stall_s = max(stall_s, 30 * _plant_wall_period_s(pid))
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:   # braking frames on the bus
         if (run_dir / "bus.log").exists() and (run_dir / "bus.log").stat().st_size > 100_000:
