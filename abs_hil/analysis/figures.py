@@ -126,7 +126,10 @@ def new_figure(title: str, xlabel: str, ylabel: str):
     return fig, ax
 
 
-def save_figure(fig, out_dir: Path, stem: str) -> Path:
+def save_figure(fig, out_dir: str | Path, stem: str) -> Path:
+    """`stem`.png and .svg in `out_dir` (made if missing)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
     png = out_dir / f"{stem}.png"
     fig.savefig(png, dpi=DPI)               # no bbox_inches="tight": the pixel size stays fixed
@@ -181,9 +184,7 @@ def tables_figure(out_dir: str | Path, tables: Sequence[TireParams]) -> Path:
     ax.set_xlim(0.0, 1.0)
     ax.set_ylim(bottom=0.0)
     ax.legend(loc="lower right", fontsize=8)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    return save_figure(fig, out, "friction_tables")
+    return save_figure(fig, out_dir, "friction_tables")
 
 
 def _tire(runs: Sequence[Run]) -> TireParams:
@@ -220,9 +221,7 @@ def surfaces_figure(out_dir: str | Path) -> Path:
     ax.set_xlim(0.0, 1.0)
     ax.set_ylim(bottom=0.0)
     ax.legend(loc="upper right", fontsize=8)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    return save_figure(fig, out, "friction_surfaces")
+    return save_figure(fig, out_dir, "friction_surfaces")
 
 
 def fig6_slip(runs, colors, labels, out_dir):
@@ -384,7 +383,6 @@ def draw_all(runs: Iterable[Run], out_dir: str | Path) -> list[Path]:
     if not runs:
         raise ValueError("draw_all: no runs given")
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     colors, labels = _colors(runs), _labels(runs)
     with plt.rc_context({"font.size": 10, "axes.titlesize": 12, "svg.hashsalt": "abs-hil"}):
         return [draw(runs, colors, labels, out_dir) for draw in DRAWERS]
