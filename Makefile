@@ -8,6 +8,7 @@ CONTROLLER ?= ablf
 SET        ?=
 PYTEST_ARGS ?=
 # One pytest-xdist worker per core for the unit tests; UNIT_JOBS=0 runs them in pytest's own process.
+# --dist loadgroup: tests of one xdist_group share a worker, and so a module fixture (one batch of landings).
 UNIT_JOBS ?= auto
 # The guest's time bound (scripts/vcan_exec.sh, default 1800 s) for the long runs: the fault matrix
 # alone takes about 50 min at the time scales these machines hold (0.1-0.2).
@@ -35,7 +36,7 @@ lint: $(STAMP)
 	$(PY) -m mypy
 
 unit: $(STAMP)
-	$(PY) -m pytest -m "not vcan and not native_bus" -n $(UNIT_JOBS) $(PYTEST_ARGS)
+	$(PY) -m pytest -m "not vcan and not native_bus" -n $(UNIT_JOBS) --dist loadgroup $(PYTEST_ARGS)
 
 ## native: the rig over udp_multicast on the host (no kernel CAN needed), in a private network namespace
 native: $(STAMP)

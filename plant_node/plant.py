@@ -634,14 +634,27 @@ class Plant:
         mu_of: list[Callable[[float], float]] = [c.curve.mu for c in surfaces]
         mstar, lstar, nxt = [0.0] * n, [0.0] * n, [0.0] * n
 
+        slip_rows: list[list[tuple]] = []
+        force_rows: list[list[tuple]] = []
+        neg_corner = [-c for c in corner]
+
         def take_curve(j: int) -> None:
             sf = surfaces[j]
             c = sf.curve
             kind[j], c1[j], c2[j], c3[j] = _curve_constants(c)
             mu_of[j], mstar[j], lstar[j] = c.mu, c.mu_star, c.lambda_star
             nxt[j] = sf.runway.next_start_m(sf.index)
+
+        def take_rows() -> None:
+            """Each gear's wheels with their constants, one tuple per wheel for the steps' loops."""
+            slip_rows[:] = [[(j, ys[j], shares[j], kind[j], c1[j], c2[j], c3[j], mu_of[j]) for j in half_j]
+                            for half_j in gears]
+            force_rows[:] = [[(j, xs[j], ys[j], shares[j], split[j], mstar[j], lstar[j], neg_corner[j], tbt[j])
+                              for j in half_j] for half_j in gears]
+        gears = (left_j, right_j)
         for j in rng:
             take_curve(j)
+        take_rows()
         nose_mu_star = nose_sf.curve.mu_star
         nose_next = nose_sf.runway.next_start_m(nose_sf.index)
         ws = list(self.wheel_speeds_radps)
@@ -653,57 +666,70 @@ class Plant:
         ay = b.lateral_accel_mps2
         steer = b.steer_rad
         nose_load = b.nose_load_n
-        gears = (left_j, right_j)
         cp, sp = cos(psi), sin(psi)
+        lefts = [sf.half == "left" for sf in surfaces]
+        # Whether a wheel can reach another surface within this call: a point of the aircraft moves along
+        # or across the runway by less than twice (|u| + |v|) times the span of the steps plus its arm times
+        # the heading's change, (|r| + 1 rad/s) times it (the engine's bound, campaign/engine.py). If none
+        # can, the per-step look is skipped: it would find nothing.
+        span_s = n_steps * dt
+        arm_m = max([abs(a) + abs(c) for a, c in zip(xs, ys)] + [abs(nose_x)])
+        reach = 2.0 * (abs(u) + abs(vl)) * span_s + arm_m * (abs(r) + 1.0) * span_s
+        # (the nose wheel apart: it runs on the centreline, near a split runway's line all the way)
+        near = False
+        for j in rng:
+            dj = x + (xs[j] * (cp - 1.0) - ys[j] * sp)
+            ej = y + xs[j] * sp + ys[j] * cp
+            near = near or nxt[j] - dj <= reach or abs(ej) <= reach
+        near_n = nose_next - (x + (nose_x * cp - touch_x)) <= reach or abs(y + nose_x * sp) <= reach
         for _ in range(n_steps):
             load_num = (u * l2 + l1) * u + l0                          # M of eq. (1), eq. (2)
             mean_mu = 0.0
-            for half_j in gears:                                       # gear by gear: equal pairs sum exactly
+            for rows in slip_rows:                                      # gear by gear: equal pairs sum exactly
                 part = 0.0
-                for j in half_j:
-                    uj = u - r * ys[j]
+                for j, yj, sh, kj, a1, a2, a3, mu_j in rows:
+                    uj = u - r * yj
                     lj = (uj - radius * ws[j]) / uj                    # eq. (6)
                     if lj < 0.0:
                         lj = 0.0
                     elif lj > 1.0:
                         lj = 1.0
-                    kj = kind[j]
                     if kj == 0:
-                        mj = c1[j] * lj / (c2[j] + lj * lj)            # eq. (7)
+                        mj = a1 * lj / (a2 + lj * lj)                  # eq. (7)
                     elif kj == 1:
-                        mj = c1[j] * (1.0 - exp(-c2[j] * lj)) - c3[j] * lj
+                        mj = a1 * (1.0 - exp(-a2 * lj)) - a3 * lj
                     else:
-                        mj = mu_of[j](lj)
+                        mj = mu_j(lj)
                     lam[j] = lj
                     mu[j] = mj
-                    part += shares[j] * mj
+                    part += sh * mj
                 mean_mu += part
             transfer = mass * ay * hc / track                          # gear.lateral_load_transfer_n
             mu_d = 0.0
-            for j in rng:
-                mu_d += mu[j] * (transfer * split[j])
+            for mj, sj in zip(mu, split):
+                mu_d += mj * (transfer * sj)
             main = (load_num - hc * mu_d) / (mean_mu * hc + ab)        # gear.main_gear_load_wheels_n
             brake = mean_mu * main + mu_d                              # sum_i mu_i N_i
             side = moment = 0.0
-            for half_j in gears:
+            for rows in force_rows:
                 fs_sum = m_sum = 0.0
-                for j in half_j:
-                    nj = shares[j] * main + transfer * split[j]        # gear.wheel_load_n
+                for j, xj, yj, sh, sj, ms, ls, nc, tb in rows:
+                    nj = sh * main + transfer * sj                     # gear.wheel_load_n
                     if nj < 0.0:
                         nj = 0.0
-                    fb = mu[j] * nj
-                    alpha = atan2(vl + r * xs[j], u - r * ys[j])       # lateral.slip_angle_rad
-                    ms = mstar[j]
-                    util = 1.0 if lam[j] > lstar[j] else mu[j] / ms     # lateral.braking_utilisation
+                    mj = mu[j]
+                    fb = mj * nj
+                    alpha = atan2(vl + r * xj, u - r * yj)             # lateral.slip_angle_rad
+                    util = 1.0 if lam[j] > ls else mj / ms             # lateral.braking_utilisation
                     rest = 1.0 - util * util
                     limit = ms * nj * sqrt(rest) if rest > 0.0 else 0.0
-                    fs = -corner[j] * nj * alpha                       # lateral.tyre_side_force_n
+                    fs = nc * nj * alpha                               # lateral.tyre_side_force_n, -C N alpha
                     fs = limit if fs > limit else (-limit if fs < -limit else fs)
                     fs_sum += fs
-                    m_sum += xs[j] * fs - ys[j] * -fb                  # x F_y - y F_x, F_x = -mu N
+                    m_sum += xj * fs - yj * -fb                        # x F_y - y F_x, F_x = -mu N
                     w = ws[j]
                     turned[j] += w
-                    w = w * keep + fb * kw - tbt[j]                    # w + dt dw/dt, eq. (5)
+                    w = w * keep + fb * kw - tb                        # w + dt dw/dt, eq. (5)
                     ws[j] = w if w > 0.0 else 0.0
                 side += fs_sum
                 moment += m_sum
@@ -739,20 +765,24 @@ class Plant:
                 s.stopped = True
                 break
             cp, sp = cos(psi), sin(psi)
-            cp1 = cp - 1.0
-            for j in rng:       # onto another surface: along the runway, or across the centreline
-                # lateral.point_on_runway_m, a main wheel's x being touch_x: exactly x while psi = 0
-                dj = x + (xs[j] * cp1 - ys[j] * sp)
-                ej = y + xs[j] * sp + ys[j] * cp
-                if dj >= nxt[j] or (ej < 0.0) != (surfaces[j].half == "left"):
-                    if surfaces[j].move_to(dj, ej, one_step=True):
-                        take_curve(j)
-            dn = x + (nose_x * cp - touch_x)
-            en = y + nose_x * sp
-            if dn >= nose_next or (en < 0.0) != (nose_sf.half == "left"):
-                if nose_sf.move_to(dn, en, one_step=True):
-                    nose_mu_star = nose_sf.curve.mu_star
-                    nose_next = nose_sf.runway.next_start_m(nose_sf.index)
+            if near:
+                cp1 = cp - 1.0
+                for j in rng:       # onto another surface: along the runway, or across the centreline
+                    # lateral.point_on_runway_m, a main wheel's x being touch_x: exactly x while psi = 0
+                    dj = x + (xs[j] * cp1 - ys[j] * sp)
+                    ej = y + xs[j] * sp + ys[j] * cp
+                    if dj >= nxt[j] or (ej < 0.0) != lefts[j]:
+                        if surfaces[j].move_to(dj, ej, one_step=True):
+                            take_curve(j)
+                            take_rows()
+                            lefts[j] = surfaces[j].half == "left"
+            if near_n:
+                dn = x + (nose_x * cp - touch_x)
+                en = y + nose_x * sp
+                if dn >= nose_next or (en < 0.0) != (nose_sf.half == "left"):
+                    if nose_sf.move_to(dn, en, one_step=True):
+                        nose_mu_star = nose_sf.curve.mu_star
+                        nose_next = nose_sf.runway.next_start_m(nose_sf.index)
         s.aircraft_speed_mps, s.distance_m, s.time_s = u, x, t
         b.lateral_offset_m, b.heading_rad, b.lateral_speed_mps, b.yaw_rate_radps = y, psi, vl, r
         b.lateral_accel_mps2, b.steer_rad, b.nose_load_n = ay, steer, nose_load

@@ -310,21 +310,32 @@ def _four_wheels(rng: random.Random) -> list[str]:
     return sets
 
 
-@pytest.mark.slow
-def test_random_four_wheel_variants_on_split_runways_in_crosswind_land_bit_for_bit():
-    """The acceptance of issue 19 item 7: 22 four-wheel variants (seed 19), each on its own split
-    runway in its own crosswind, both laws and none, landed in one batch on the arrays (with two
-    symmetric ones among them, a group of their own), each equal to `run_landing` to the bit."""
+@pytest.fixture(scope="module")
+def four_wheels():
+    """22 four-wheel variants (seed 19), each on its own split runway in its own crosswind, both laws and
+    none, and two symmetric ones (a group of their own): landed in one batch on the arrays, and each by
+    `run_landing`. Two tests read them (the same worker: their xdist group)."""
     rng = random.Random(19)
     scenarios = [load_scenario(None, _four_wheels(rng)) for _ in range(22)]
     scenarios += [load_scenario(None, _base(rng) + _law(rng)) for _ in range(2)]
+    batch = land_batch(scenarios, scalar_below=0)
+    scalar = []
+    for scn in scenarios:
+        landing = run_landing(scn)
+        scalar.append(summarize(landing.trace, scn, stopped=landing.stopped, source="sim"))
+    return scenarios, batch, scalar
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("four_wheels")
+def test_random_four_wheel_variants_on_split_runways_in_crosswind_land_bit_for_bit(four_wheels):
+    """The acceptance of issue 19 item 7: the 22 four-wheel variants and the two symmetric ones landed
+    on the arrays, each equal to `run_landing` to the bit."""
+    scenarios, batch, scalar = four_wheels
     assert sum(s.runway.sided and s.wind.crosswind_mps != 0.0 for s in scenarios) == 22
     assert {s.controller.type for s in scenarios} == {"ablf", "pbm", "off"}
-    batch = land_batch(scenarios, scalar_below=0)
     stopped = 0
-    for i, scn in enumerate(scenarios):
-        landing = run_landing(scn)
-        s = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
+    for i, s in enumerate(scalar):
         assert_same_landing(batch.summary(i), s, i)
         stopped += s["stopped"]
         assert s["max_abs_y_m"] > 0.0 or i >= 22, i        # each asymmetric one moved sideways
@@ -332,12 +343,13 @@ def test_random_four_wheel_variants_on_split_runways_in_crosswind_land_bit_for_b
 
 
 @pytest.mark.slow
-def test_the_wheels_array_step_is_the_scalar_plants_step_bit_for_bit():
+@pytest.mark.xdist_group("four_wheels")
+def test_the_wheels_array_step_is_the_scalar_plants_step_bit_for_bit(four_wheels):
     """On the aircraft on its gear too, the array step and the scalar plants (a small batch, a
-    landing's last frame) are the same to the last bit: the engine hands a landing over at any frame."""
-    rng = random.Random(23)
-    scenarios = [load_scenario(None, _four_wheels(rng)) for _ in range(6)]
-    arrays = land_batch(scenarios, scalar_below=0)
-    scalar = land_batch(scenarios, scalar_below=len(scenarios) + 1)
-    for i in range(len(scenarios)):
+    landing's last frame) are the same to the last bit: the engine hands a landing over at any frame.
+    The first 6 of the four-wheel variants through the scalar plants, against their rows of the arrays."""
+    scenarios, arrays, _ = four_wheels
+    scalar = land_batch(scenarios[:6], scalar_below=7)
+    assert sum(arrays.summary(i)["stopped"] for i in range(6)) > 0     # the stop step among them
+    for i in range(6):
         assert arrays.summary(i) == scalar.summary(i), i

@@ -1005,13 +1005,18 @@ def _integrate_wheels(b: dict[str, Any], steps: int, dt: float, t0_s: float, sca
     return stopped, stop_t, stop_x
 
 
-def _wheel_points(x: np.ndarray, y: np.ndarray, cp: np.ndarray, sp: np.ndarray, xs: np.ndarray, ys: np.ndarray,
-                  nose_x: np.ndarray, touch_x: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Where each main wheel (dj along, ej across) and the nose wheel (dn, en) are on the runway: plant.py's
-    inlined lateral.point_on_runway_m, with cos and sin of the heading given."""
-    dj = x[:, None] + (xs * (cp - 1.0)[:, None] - ys * sp[:, None])
-    ej = y[:, None] + xs * sp[:, None] + ys * cp[:, None]
-    return dj, ej, x + (nose_x * cp - touch_x), y + nose_x * sp
+def _main_points(x: np.ndarray, y: np.ndarray, cp: np.ndarray, sp: np.ndarray, xs: np.ndarray,
+                 ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where each main wheel is on the runway (dj along, ej across): plant.py's inlined
+    lateral.point_on_runway_m, with cos and sin of the heading given."""
+    return (x[:, None] + (xs * (cp - 1.0)[:, None] - ys * sp[:, None]),
+            y[:, None] + xs * sp[:, None] + ys * cp[:, None])
+
+
+def _nose_point(x: np.ndarray, y: np.ndarray, cp: np.ndarray, sp: np.ndarray, nose_x: np.ndarray,
+                touch_x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the nose wheel is on the runway (along, across), as `_main_points`."""
+    return x + (nose_x * cp - touch_x), y + nose_x * sp
 
 
 def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlants",
@@ -1058,9 +1063,12 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     # heading's change, (|r| + 1 rad/s) times the frame (the yaw rate cannot change by 1 rad/s in a frame).
     frame_s = steps * dt
     reach = 2.0 * (np.abs(u) + np.abs(vl)) * frame_s + b["span"] * (np.abs(r) + 1.0) * frame_s
-    dj, ej, dn, en = _wheel_points(x, y, cp, sp, xs, ys, nose_x, touch_x)
-    near = np.flatnonzero(((nxt - dj <= reach[:, None]) | (np.abs(ej) <= reach[:, None])).any(axis=1)
-                          | (nose_next - dn <= reach) | (np.abs(en) <= reach))
+    dj, ej = _main_points(x, y, cp, sp, xs, ys)
+    dn, en = _nose_point(x, y, cp, sp, nose_x, touch_x)
+    # the main wheels' and the nose wheel's apart: the nose runs on the centreline, near a split
+    # runway's line all the way, and its look is the cheaper
+    near = np.flatnonzero(((nxt - dj <= reach[:, None]) | (np.abs(ej) <= reach[:, None])).any(axis=1))
+    near_n = np.flatnonzero((nose_next - dn <= reach) | (np.abs(en) <= reach))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for _ in range(steps):
             load_num = (u * l2 + l1) * u + l0                          # M of eq. (1), eq. (2)
@@ -1175,31 +1183,34 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
             ay = fy / mass
             u = u_new
             cp, sp = cos(psi), sin(psi)
-            if not near.size:
-                continue
+            moves = False
             # onto another surface: along the runway, or across the centreline (lateral.point_on_runway_m,
             # a main wheel's x being touch_x: exactly x while psi = 0), on the rows near one
-            dj, ej, dn, en = _wheel_points(x[near], y[near], cp[near], sp[near], xs[near], ys[near], nose_x[near],
-                                           touch_x[near])
-            onto = (dj >= nxt[near]) | ((ej < 0.0) != left[near])
-            onto_n = (dn >= nose_next[near]) | ((en < 0.0) != nose_left[near])
-            if onto.any() or onto_n.any():
-                for k, j in zip(*np.nonzero(onto)):
-                    i = near[k]
-                    plant = scalar.at(int(b["idx"][i]))
-                    sf = plant.surfaces[j]
-                    half, index = sf.half, sf.index
-                    if sf.move_to(float(dj[k, j]), float(ej[k, j]), one_step=True):
-                        moved.append((int(i), int(j), half, index))
-                        _surfaces_of(b, int(i), plant, (int(j),), nose=False)
-                for k in np.flatnonzero(onto_n):
-                    i = near[k]
+            if near.size:
+                dj, ej = _main_points(x[near], y[near], cp[near], sp[near], xs[near], ys[near])
+                onto = (dj >= nxt[near]) | ((ej < 0.0) != left[near])
+                if onto.any():
+                    for k, j in zip(*np.nonzero(onto)):
+                        i = near[k]
+                        plant = scalar.at(int(b["idx"][i]))
+                        sf = plant.surfaces[j]
+                        half, index = sf.half, sf.index
+                        if sf.move_to(float(dj[k, j]), float(ej[k, j]), one_step=True):
+                            moved.append((int(i), int(j), half, index))
+                            _surfaces_of(b, int(i), plant, (int(j),), nose=False)
+                            moves = True
+            if near_n.size:
+                dn, en = _nose_point(x[near_n], y[near_n], cp[near_n], sp[near_n], nose_x[near_n], touch_x[near_n])
+                for k in np.flatnonzero((dn >= nose_next[near_n]) | ((en < 0.0) != nose_left[near_n])):
+                    i = near_n[k]
                     plant = scalar.at(int(b["idx"][i]))
                     sf = plant._nose
                     half, index = sf.half, sf.index
                     if sf.move_to(float(dn[k]), float(en[k]), one_step=True):
                         moved.append((int(i), -1, half, index))
                         _surfaces_of(b, int(i), plant, (), nose=True)
+                        moves = True
+            if moves:
                 paper, burck = bool((kind == 0).any()), bool((kind == 1).any())
                 neg_c2 = -c2
     b["v"], b["x"], b["ws"] = u, x, ws
