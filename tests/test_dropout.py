@@ -234,18 +234,35 @@ def test_acceptance_noise_1_failed_and_keeps_half_the_mean_deceleration(acceptan
     assert longest_below(noisy.trace) <= 1.0
 
 
-@pytest.mark.slow
-def test_the_fault_matrix_sensor_rows_pass_in_one_process():
+def _sensor_rows() -> list[tuple[str, list[dict], list[str]]]:
+    """The fault matrix's wheel-speed sensor rows (stuck and noisy, one channel and a channel per wheel)."""
+    period_s = load_scenario("paper").plant.frame_period_s
+    return [(name, faults, sets) for name, _, faults, sets in fault_matrix.matrix(period_s)
+            if faults[0]["kind"] in ("stuck_sensor", "noisy_sensor") and faults[0]["node"] == "plant"]
+
+
+def test_the_fault_matrix_has_five_sensor_rows():
+    rows = _sensor_rows()
+    assert {f[0]["kind"] for _, f, _ in rows} == {"stuck_sensor", "noisy_sensor"} and len(rows) == 5
+
+
+@pytest.fixture(scope="module")
+def paper_summary():
     scn = load_scenario("paper")
     landing = run_landing(scn)
-    base = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
-    rows = [(name, faults, sets) for name, _, faults, sets in fault_matrix.matrix(scn.plant.frame_period_s)
-            if faults[0]["kind"] in ("stuck_sensor", "noisy_sensor") and faults[0]["node"] == "plant"]
-    assert {f[0]["kind"] for _, f, _ in rows} == {"stuck_sensor", "noisy_sensor"} and len(rows) == 5
-    for name, faults, sets in rows:
-        s = fault_matrix.land_sensor_fault(fault_matrix.with_faults(scn, [], sets), faults)
-        share, ok = fault_matrix.keeps_single_failure_decel(s, base)
-        assert s["stopped"] and ok, (name, share)
+    return summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
+
+
+# A row each (about 5 s of CPU for one channel, 25 s for a channel per wheel): pytest-xdist spreads
+# them over the workers; the fault-free landing once per worker (its module fixture)
+@pytest.mark.slow
+@pytest.mark.parametrize("row", [name for name, _, _ in _sensor_rows()])
+def test_the_fault_matrix_sensor_rows_pass_in_one_process(row, paper_summary):
+    scn = load_scenario("paper")
+    faults, sets = next((f, s) for name, f, s in _sensor_rows() if name == row)
+    s = fault_matrix.land_sensor_fault(fault_matrix.with_faults(scn, [], sets), faults)
+    share, ok = fault_matrix.keeps_single_failure_decel(s, paper_summary)
+    assert s["stopped"] and ok, (row, share)
 
 
 def test_the_single_failure_criterion_is_half_the_fault_free_mean_deceleration():
