@@ -152,7 +152,7 @@ def test_results_schema_of_a_quick_run(tmp_path):
     assert m["cpu_model"] and m["cores"] >= 1 and m["python"].count(".") == 2
     assert on_disk["repeats"] == {"micro": 2, "landing": 1, "bus": 1}
     r = on_disk["results"]
-    for key in ("plant", "controller_ablf", "actuator_ideal", "actuator_bldc"):
+    for key in ("plant", "plant_wheels", "controller_ablf", "actuator_ideal", "actuator_bldc"):
         assert r["models"][key]["us_per_step"]["n"] == 2
         assert r["models"][key]["us_per_step"]["median"] > 0
     assert r["models"]["plant"]["period_us"] == pytest.approx(20.0)
@@ -178,6 +178,8 @@ def test_results_schema_of_a_quick_run(tmp_path):
     md = (tmp_path / "results.md").read_text()
     assert m["cpu_model"] in md and f"Python {m['python']}" in md
     assert "| plant: Plant.advance, per step |" in md and "## Targets" in md
+    assert "| plant: four wheels on split_mu, per step |" in md
+    assert "4 wheels" in r["models"]["plant_wheels"]["what"]
 
 
 def test_targets_and_notes_from_crafted_figures():

@@ -147,7 +147,9 @@ def render_markdown(results: dict) -> str:
     L += ["## Model and codec cost", "",
           "| figure | cost per call | simulated / period | cost / period |", "|---|---|---|---|"]
     models = r.get("models", {})
-    for key, label in (("plant", "plant: Plant.advance, per step"), ("controller_ablf", "controller: ABLF step"),
+    for key, label in (("plant", "plant: Plant.advance, per step"),
+                       ("plant_wheels", "plant: four wheels on split_mu, per step"),
+                       ("controller_ablf", "controller: ABLF step"),
                        ("controller_pbm", "controller: PBM step"),
                        ("actuator_ideal", "actuator: ideal, per cycle"),
                        ("actuator_bldc", "actuator: BLDC, per cycle")):
