@@ -256,11 +256,9 @@ def paper_summary():
 # A row each (about 5 s of CPU for one channel, 25 s for a channel per wheel): pytest-xdist spreads
 # them over the workers; the fault-free landing once per worker (its module fixture)
 @pytest.mark.slow
-@pytest.mark.parametrize("row", [name for name, _, _ in _sensor_rows()])
-def test_the_fault_matrix_sensor_rows_pass_in_one_process(row, paper_summary):
-    scn = load_scenario("paper")
-    faults, sets = next((f, s) for name, f, s in _sensor_rows() if name == row)
-    s = fault_matrix.land_sensor_fault(fault_matrix.with_faults(scn, [], sets), faults)
+@pytest.mark.parametrize("row, faults, sets", [pytest.param(*r, id=r[0]) for r in _sensor_rows()])
+def test_the_fault_matrix_sensor_rows_pass_in_one_process(row, faults, sets, paper_summary):
+    s = fault_matrix.land_sensor_fault(fault_matrix.with_faults(load_scenario("paper"), [], sets), faults)
     share, ok = fault_matrix.keeps_single_failure_decel(s, paper_summary)
     assert s["stopped"] and ok, (row, share)
 

@@ -42,19 +42,22 @@ def test_three_nodes_over_udp_multicast_land_as_sim_in_real_time(tmp_path):
     # landing then does not (seen at 0.5: the controller 0.3-0.8 % misses and 9-11 skipped samples,
     # +0.18 % and +0.35 % in stop time; the plant's own misses, 0.13-0.19 % at 0.18-0.25, left the
     # landing sim's to the microsecond). The test then takes the vcan real-time fixture's remedy, at
-    # most twice: the landing again at half the scale; each try is kept in `tries`.
+    # most twice: the landing again at half the scale; each try is kept in `tries`. So too where the
+    # rig stopped the run (exit 5, real time not held: seen, the actuator stalled 16.5 ms at 0.5).
     sets: list[str] = []
     tries = []
     for attempt in range(3):
         out = tmp_path / f"udp-{attempt}"
         proc = in_netns(sys.executable, "-m", "abs_hil", "run", "--quiet", *UDP, *SHORT, *sets, "--out", str(out))
-        assert proc.returncode == 0, proc.stderr + proc.stdout
         s = json.loads((out / "summary.json").read_text())
         skipped = {n: s["overruns"][n]["skipped_cycles"] for n in ("controller", "actuator")}
-        tries.append((s["time_scale"], skipped))
-        if not any(skipped.values()):
+        tries.append((s["time_scale"], proc.returncode, skipped))
+        if proc.returncode == 5:
+            assert "real time not held" in proc.stderr and "Traceback" not in proc.stderr
+        elif not any(skipped.values()):
             break
         sets = ["--set", f"clock.time_scale={s['time_scale'] / 2:.3g}"]
+    assert proc.returncode == 0, f"{tries}\n{proc.stderr}{proc.stdout}"
     assert not any(skipped.values()), tries
     assert s["stopped"] and s["clock"] == "realtime" and s["realtime_held"] is True
     assert s["scenario"]["can"]["interface"] == "udp_multicast"

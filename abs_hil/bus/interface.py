@@ -66,6 +66,14 @@ def open_bus(params: CanParams, can_filters: list[dict] | None = None, fd: bool 
     return bus
 
 
+def send_timeout_s(params: CanParams) -> float | None:
+    """The wait a node's send may take for room in the queue. python-can's udp_multicast turns a
+    send's timeout into its socket's, and CPython then polls before every sendto and recvmsg on that
+    socket: two of a node's five system calls per frame (strace). Without one its datagram send
+    blocks only while the socket's buffer is full; socketcan selects before each send either way."""
+    return None if params.interface == "udp_multicast" else 0.05
+
+
 def check_fd_mtu(channel: str, sys_net: str = "/sys/class/net") -> None:
     """A SocketCAN device at the classical MTU cannot carry the per-wheel frames (its sends fail with EINVAL)."""
     try:

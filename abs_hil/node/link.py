@@ -34,7 +34,7 @@ import can
 
 from abs_hil.bus.codec import Codec, DbcError, Frame
 from abs_hil.bus.e2e import E2EReceiver, accepted
-from abs_hil.bus.interface import BusError, open_bus
+from abs_hil.bus.interface import BusError, open_bus, send_timeout_s
 from abs_hil.bus.wheel_frames import wheel_frames
 from abs_hil.config.scenario import Scenario, load_scenario
 from abs_hil.console import configure_logging
@@ -105,11 +105,7 @@ class NodeLink:
         self.frames = wheel_frames(scn)     # the single channel's frames, or a frame per wheel (CAN FD)
         # Only the consumed ids pass the (kernel) filter: unknown ids never reach Python.
         self.bus = bus or open_bus(scn.can, codec.can_filters(self.consumes), fd=self.frames.fd)
-        # The wait a send may take for room in the queue. python-can's udp_multicast turns a send's
-        # timeout into its socket's, and CPython then polls before every sendto and recvmsg on that
-        # socket: two of a node's five system calls per frame (strace). Without one its datagram
-        # send blocks only while the socket's buffer is full.
-        self.send_timeout_s = None if scn.can.interface == "udp_multicast" else 0.05
+        self.send_timeout_s = send_timeout_s(scn.can)
         # The DBC's cycle times are for the 1 ms base cycle; a longer frame period stretches them.
         scale = max(1.0, scn.plant.frame_period_s / codec.cycle_time_s("PLANT_Speeds"))
         e2e = scn.e2e
