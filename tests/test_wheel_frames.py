@@ -152,17 +152,23 @@ def test_two_actuator_nodes_each_serving_two_brakes_land_as_one(tmp_path):
     notifier = can.Notifier(recorder, list(logs.live))
     results = {}
 
-    def node(name, module, argv):
+    def node(name, module, argv, listening=None):
+        args = build_parser(name).parse_args(argv)
+        args.listening = listening
         try:
-            results[name] = module.run(scn, Codec.load(), build_parser(name).parse_args(argv))
+            results[name] = module.run(scn, codec, args)
         except Exception as exc:
             results[name] = {"exit_reason": f"{type(exc).__name__}: {exc}"}
 
+    # The node serving 3,4 sends no status frame, so the plant cannot wait for it: the plant starts only
+    # once that node receives (else, on a busy host, it missed cycle 0's references, and the plant waited).
+    listening = threading.Event()
     threads = [threading.Thread(target=node, args=a, daemon=True)
-               for a in (("actuator", actuator_main, ["--brakes", "1,2"]),
-                         ("actuator34", actuator_main, ["--brakes", "3,4"]), ("controller", controller_main, []))]
+               for a in (("actuator34", actuator_main, ["--brakes", "3,4"], listening),
+                         ("actuator", actuator_main, ["--brakes", "1,2"]), ("controller", controller_main, []))]
     for t in threads:
         t.start()
+    assert listening.wait(30), results
     node("plant", plant_main, [])
     for t in threads:
         t.join(10)

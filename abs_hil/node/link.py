@@ -578,6 +578,9 @@ def open_link(node: str, scn: Scenario, codec: Codec, consumes: Iterable[str], a
     args.timing = link.lateness
     if getattr(args, "profile", None):
         link.profiler = args.profiler = cProfile.Profile()
+    listening = getattr(args, "listening", None)
+    if listening is not None:   # a caller starting nodes on threads: this one now receives every frame
+        listening.set()
     return link
 
 
