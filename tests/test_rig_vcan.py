@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from realtime_retry import land_with_the_rigs_remedy
 
 from abs_hil.analysis.buslog import read_log
 from abs_hil.analysis.summary import summarize
@@ -61,18 +62,9 @@ def realtime_run(tmp_path_factory):
     the stalled-plant tests below hold that. The remedy it names is a lower time scale, and this
     fixture takes it, at most twice, at half the scale each time; each try is kept in `tries`.
     """
-    root = tmp_path_factory.mktemp("realtime")
-    sets, tries = [], []
-    for attempt in range(3):
-        out = root / f"ablf-{attempt}"
-        proc = abs_hil("run", "--quiet", *REALTIME, *sets, "--out", str(out))
-        summary = json.loads((out / "summary.json").read_text())
-        tries.append((summary.get("time_scale"), proc.returncode, summary["reason"]))
-        if proc.returncode != 5:
-            break
-        assert "real time not held" in proc.stderr and "Traceback" not in proc.stderr
-        sets = ["--set", f"clock.time_scale={summary['time_scale'] / 2:.3g}"]
-    assert proc.returncode == 0, f"{tries}\n{proc.stderr}{proc.stdout}"
+    _, out, summary, tries = land_with_the_rigs_remedy(
+        lambda sets, out: abs_hil("run", "--quiet", *REALTIME, *sets, "--out", str(out)),
+        tmp_path_factory.mktemp("realtime"), "ablf")
     summary["tries"] = tries
     return out, summary
 

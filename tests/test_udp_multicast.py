@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from realtime_retry import land_with_the_rigs_remedy
 
 from abs_hil.analysis.summary import summarize
 from abs_hil.bus.codec import Codec
@@ -47,22 +48,14 @@ def test_three_nodes_over_udp_multicast_land_as_sim_in_real_time(tmp_path):
     # At 1.0 the plant takes the latest feedback at its release, so there a controller or actuator
     # late for a deadline, skipped or not, gave the plant an answer a cycle older (seen on a fresh
     # clone: calibration kept 1.0, the actuator missed 2 of 3755 deadlines, +0.24 % in stop time).
-    sets: list[str] = []
-    tries = []
-    for attempt in range(3):
-        out = tmp_path / f"udp-{attempt}"
-        proc = in_netns(sys.executable, "-m", "abs_hil", "run", "--quiet", *UDP, *SHORT, *sets, "--out", str(out))
-        s = json.loads((out / "summary.json").read_text())
+    def behind(s: dict) -> dict:
         counted = "deadline_misses" if s["time_scale"] >= 1.0 else "skipped_cycles"
-        behind = {n: s["overruns"][n][counted] for n in ("controller", "actuator")}
-        tries.append((s["time_scale"], proc.returncode, counted, behind))
-        if proc.returncode == 5:
-            assert "real time not held" in proc.stderr and "Traceback" not in proc.stderr
-        elif not any(behind.values()):
-            break
-        sets = ["--set", f"clock.time_scale={s['time_scale'] / 2:.3g}"]
-    assert proc.returncode == 0, f"{tries}\n{proc.stderr}{proc.stdout}"
-    assert not any(behind.values()), tries
+        return {f"{n} {counted}": s["overruns"][n][counted] for n in ("controller", "actuator")}
+
+    _, out, s, tries = land_with_the_rigs_remedy(
+        lambda sets, out: in_netns(sys.executable, "-m", "abs_hil", "run", "--quiet", *UDP, *SHORT, *sets,
+                                   "--out", str(out)), tmp_path, "udp", behind)
+    assert not any(behind(s).values()), tries
     assert s["stopped"] and s["clock"] == "realtime" and s["realtime_held"] is True
     assert s["scenario"]["can"]["interface"] == "udp_multicast"
     assert "(auto)" in s["time_scale_reason"] or len(tries) > 1, tries    # a retry runs at the scale it sets

@@ -60,35 +60,26 @@ def bench_models(cfg: BenchConfig, trace: dict) -> dict:
     speeds, refs = _trace_inputs(trace, scn)
     out = {}
 
-    per_step = []
-    for _ in range(cfg.micro_repeats):
-        plant = make_plant(scn)
-        advance = plant.advance
-        t0 = time.perf_counter()
-        for tq in torques:
-            advance(tq, steps)
-        per_step.append((time.perf_counter() - t0) / (frames * steps) * 1e6)
     dt_us = scn.plant.dt_s * 1e6
-    out["plant"] = {"what": f"Plant.advance, {frames} frames x {steps} steps, torque from the landing",
-                    "us_per_step": spread(per_step, "us"), "period_us": dt_us,
-                    "ratio": spread([c / dt_us for c in per_step])}
+
+    def plant_row(plant_scn, per_wheel: bool, what: str) -> dict:
+        per_step = []
+        for _ in range(cfg.micro_repeats):
+            plant = make_plant(plant_scn)
+            advance, n = plant.advance, len(plant.places)
+            t0 = time.perf_counter()
+            for tq in torques:
+                advance([tq] * n if per_wheel else tq, steps)
+            per_step.append((time.perf_counter() - t0) / (frames * steps) * 1e6)
+        return {"what": what.format(n=n), "us_per_step": spread(per_step, "us"), "period_us": dt_us,
+                "ratio": spread([c / dt_us for c in per_step])}
+    out["plant"] = plant_row(scn, False, f"Plant.advance, {frames} frames x {steps} steps, torque from the landing")
     # The aircraft on its gear: four wheels, each its own state on scenarios/split_mu.yaml's split
     # runway, with the lateral and yaw motion (the plant node's step with a channel per wheel)
     from abs_hil.config.scenario import load_scenario
-    split = load_scenario("split_mu")
-    per_step = []
-    for _ in range(cfg.micro_repeats):
-        plant = make_plant(split)
-        advance = plant.advance
-        n = len(plant.places)
-        t0 = time.perf_counter()
-        for tq in torques:
-            advance([tq] * n, steps)
-        per_step.append((time.perf_counter() - t0) / (frames * steps) * 1e6)
-    out["plant_wheels"] = {"what": f"Plant.advance on split_mu, {n} wheels, {frames} frames x {steps} steps, "
-                                   f"each wheel the paper landing's torque",
-                           "us_per_step": spread(per_step, "us"), "period_us": dt_us,
-                           "ratio": spread([c / dt_us for c in per_step])}
+    out["plant_wheels"] = plant_row(load_scenario("split_mu"), True,
+                                    f"Plant.advance on split_mu, {{n}} wheels, {frames} frames x {steps} steps, "
+                                    f"each wheel the paper landing's torque")
 
     for ctype in ("ablf", "pbm"):
         key = f"controller_{ctype}"
