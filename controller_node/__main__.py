@@ -25,24 +25,34 @@ from .autobrake import autobrake_mode_code
 from .channels import Channels
 from .law import make_controller
 from .modes import Mode, Status
-from .reference_speed import InertialFusion
+from .reference_speed import InertialInput
 
 
 def reference_of(scn, link):
     """controller.reference_speed over the bus: (s, timed_out) -> (the reference ground speed at this
     control sample, timed_out), from the speed frame's signals `s` (measured: AIRCRAFT_SPEED) or from the
     newest PLANT_Inertial, fused (inertial, controller_node/reference_speed.py). While no inertial frame
-    has come, the sample is as if the speeds had not come: timed out, the supervisor's fail-safe."""
+    has come, the sample is as if the speeds had not come: timed out, the supervisor's fail-safe. Once
+    the inertial reference is declared failed (no new frame for controller.inertial_timeout_s), the
+    reference is None: the caller reverts (channels per wheel to the wheels' reference, the single
+    channel to antiskid inoperative). Returns (that callable, the InertialInput or None)."""
     if scn.controller.reference_speed != "inertial":
-        return lambda s, timed_out: (s["AIRCRAFT_SPEED"], timed_out)
-    fusion = InertialFusion(scn.controller.inertial_fusion_gain_per_s, scn.controller.period_s)
+        return (lambda s, timed_out: (s["AIRCRAFT_SPEED"], timed_out)), None
+    watch = InertialInput(scn.controller.inertial_fusion_gain_per_s, scn.controller.period_s,
+                          scn.controller.inertial_timeout_s)
+    receiver = link.receivers["PLANT_Inertial"]
+    seen: list[float | None] = [None]      # the accept time of the newest frame at the last control sample
 
     def inertial(s, timed_out):
         frame = link.latest.get("PLANT_Inertial")
-        if frame is None:
+        fresh = receiver.last_accepted_s is not None and receiver.last_accepted_s != seen[0]
+        seen[0] = receiver.last_accepted_s
+        sample = (frame.signals["GROUND_SPEED"], frame.signals["ACCEL"]) if frame is not None else None
+        fused = watch.update(sample, fresh)
+        if fused is None and not watch.failed:
             return 0.0, True
-        return fusion.update(frame.signals["GROUND_SPEED"], frame.signals["ACCEL"]), timed_out
-    return inertial
+        return fused, timed_out
+    return inertial, watch
 
 
 def run(scn, codec, args) -> dict:
@@ -53,9 +63,9 @@ def run(scn, codec, args) -> dict:
     frames = wheel_frames(scn)
     inertial = ("PLANT_Inertial",) if scn.controller.reference_speed == "inertial" else ()
     link = open_link("controller", scn, codec, (frames.speeds, "PLANT_SimTime", *inertial), args)
-    reference = reference_of(scn, link)
+    reference, watch = reference_of(scn, link)
     if frames.per_wheel:
-        return run_channels(scn, codec, args, link, reference)
+        return run_channels(scn, codec, args, link, reference, watch)
     law = make_controller(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s)
     every = round(scn.controller.period_s / scn.plant.frame_period_s)
     held = {"TORQUE_REF": 0.0, "MODE": Mode.OFF, "STATUS": 0, "AUTOBRAKE_STATE": 0,
@@ -74,6 +84,9 @@ def run(scn, codec, args) -> dict:
             timed_out = not link.lockstep and link.stale("PLANT_Speeds", speed_timeout_cycles)
             s = frame.signals
             v_ref, timed_out = reference(s, timed_out)
+            if v_ref is None:       # the inertial reference failed: the antiskid inoperative, as sim
+                law.fail_reference()
+                v_ref = watch.reference_mps
             out = law.step(v_ref, s["WHEEL_SPEED"], timed_out, s["AIR_GROUND"] == AirGround.GROUND)
             held.update(TORQUE_REF=out.torque_ref_nm, MODE=out.mode, STATUS=out.status,
                         AUTOBRAKE_STATE=out.autobrake_state)
@@ -90,14 +103,25 @@ def run(scn, codec, args) -> dict:
             link.send("CONTROLLER_Diag", belief)
 
     def node_state() -> int:
-        return NodeState.FAILSAFE if held["MODE"] == Mode.FAILSAFE else NodeState.RUN
+        if held["MODE"] == Mode.FAILSAFE:
+            return NodeState.FAILSAFE
+        return NodeState.DEGRADED if watch is not None and watch.failed else NodeState.RUN
 
     stats = serve(link, "PLANT_Speeds", "CONTROLLER_Status", scn.plant.frame_period_s, on_cycle, node_state,
                   hops=1, epoch_s=args.epoch)
-    return {**stats, "samples_by_mode": dict(modes), "samples_by_status": dict(statuses)}
+    return {**stats, "samples_by_mode": dict(modes), "samples_by_status": dict(statuses),
+            **inertial_stats(scn, watch)}
 
 
-def run_channels(scn, codec, args, link, reference) -> dict:
+def inertial_stats(scn, watch) -> dict:
+    """The statistics' word on the inertial reference: when it was declared failed (None: it was not)."""
+    if watch is None:
+        return {}
+    failed = watch.failed_sample
+    return {"inertial_failed_at_s": None if failed is None else failed * scn.controller.period_s}
+
+
+def run_channels(scn, codec, args, link, reference, watch) -> dict:
     """Per-wheel channels: every wheel's speed from PLANT_WheelSpeeds to its channel
     (controller_node/channels.py), every wheel's reference in CONTROLLER_TorqueRefs."""
     frames = link.frames
@@ -120,6 +144,9 @@ def run_channels(scn, codec, args, link, reference) -> dict:
             s = frame.signals
             speeds, pedals = decoded_speeds(s, places)
             v_ref, timed_out = reference(s, timed_out)
+            if v_ref is None:       # the inertial reference failed: the wheels' reference, as sim
+                v_ref = watch.reference_mps
+                channels.revert_to_wheels(v_ref)
             outs = channels.step(v_ref, speeds, timed_out, pedals=pedals,
                                  weight_on_wheels=s["AIR_GROUND"] == AirGround.GROUND)
             if channels.reference is not None and channels.reference.reference_mps is not None:
@@ -144,11 +171,14 @@ def run_channels(scn, codec, args, link, reference) -> dict:
             link.send("CONTROLLER_Diag", belief)
 
     def node_state() -> int:
-        return NodeState.FAILSAFE if failsafe[0] else NodeState.RUN
+        if failsafe[0]:
+            return NodeState.FAILSAFE
+        return NodeState.DEGRADED if watch is not None and watch.failed else NodeState.RUN
 
     stats = serve(link, frames.speeds, "CONTROLLER_Status", scn.plant.frame_period_s, on_cycle, node_state,
                   hops=1, epoch_s=args.epoch)
-    return {**stats, "samples_by_mode": dict(modes), "samples_by_status": dict(statuses)}
+    return {**stats, "samples_by_mode": dict(modes), "samples_by_status": dict(statuses),
+            **inertial_stats(scn, watch)}
 
 
 def main(argv=None) -> int:

@@ -37,7 +37,7 @@ from .ablf import ControlOutput
 from .law import make_controller
 from .modes import Status
 from .params import ControllerParams
-from .reference_speed import WheelsReference, released_output
+from .reference_speed import WheelsReference, released_output, reversion_reference
 from .sensors import WheelNoise, without_noise
 
 
@@ -127,6 +127,15 @@ class Channels:
         self.channels = None if alike else [self.one] + [build(g) for g in range(1, len(self.groups))]
         self.reference = (WheelsReference(params.wheels_reference, params.model, period_s, self.groups, self.count)
                           if params.reference_speed == "wheels" else None)
+        self.params, self.period_s = params, period_s
+
+    def revert_to_wheels(self, from_mps: float) -> None:
+        """The inertial reference has failed (reference_speed.InertialInput): from the next step on,
+        every channel's slip is against the wheels' reference, with its scheduled releases, from the
+        last fused reference down."""
+        if self.reference is None:
+            self.reference = reversion_reference(self.params, self.period_s, self.groups, self.count, from_mps,
+                                                 scheduled=True)
 
     def step(self, speed_mps: float, wheel_speeds_radps: Sequence[float], timed_out: bool = False,
              pedals: Sequence[float] | None = None, weight_on_wheels: bool = True) -> list[ControlOutput]:

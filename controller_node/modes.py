@@ -23,6 +23,7 @@ class Status(IntEnum):
     HYDROPLANE_RELEASE = 7     # the wheel far below the reference speed: released (controller.protections)
     TOUCHDOWN_PROTECTION = 8   # in the air, or not yet spun up after touchdown: released
     REFERENCE_RELEASE = 9      # scheduled: the wheel spins up to re-anchor the wheels' reference speed
+    REFERENCE_FAILED = 10      # the reference ground speed lost (the inertial reference, single channel): degraded
 
 
 class AutobrakeState(IntEnum):

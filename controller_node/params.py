@@ -311,6 +311,12 @@ class ControllerParams:
     inertial_fusion_gain_per_s: float = param(2.0, gt=0, le=100.0, doc="inertial: the complementary filter's "
                                               "pull towards the measured ground speed (its noise is filtered "
                                               "above this, the acceleration's bias costs bias / this)")
+    inertial_timeout_s: float = param(0.1, gt=0, le=5.0, doc="inertial: with no new inertial sample for longer "
+                                      "than this the inertial reference is declared failed, for the rest of the "
+                                      "landing: channels per wheel revert to the wheels' reference "
+                                      "(controller.wheels_reference; NODE_STATE DEGRADED), the single channel's "
+                                      "antiskid goes inoperative (STATUS REFERENCE_FAILED); longer than "
+                                      "the inertial reference's sample period (0.1 s: five of PLANT_Inertial's 20 ms)")
     wheels_reference: WheelsReferenceParams = param(default_factory=WheelsReferenceParams)
 
     def check(self, path: str) -> None:

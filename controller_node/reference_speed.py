@@ -12,7 +12,8 @@ slip against, and the supervision's speed.
   so that the speed's noise is filtered above K and the acceleration's bias gives a steady error of
   bias / K only; the ground speed's latency L puts the reference about -a L (at -3 m/s^2 and 50 ms,
   0.15 m/s) above the aircraft (A320: the reference from the inertial reference's acceleration;
-  docs/aircraft.md).
+  docs/aircraft.md). With no new inertial sample for `controller.inertial_timeout_s` it is declared
+  failed (`InertialInput`) and the controller reverts (docs/reference-speed.md).
 - `wheels`: no aircraft speed from outside. The fastest wheel's R_g*w, up at once, down at most at a
   cap that follows the deceleration the brakes command (eq. (4) with the tyres' forces from eq. (5)
   and the commanded torques) or a fixed one (the A320's 1.7 m/s^2); a scheduled release of one
@@ -32,7 +33,7 @@ from plant_node.params import WheelParams
 
 from .ablf import ControlOutput
 from .modes import Status
-from .params import ControllerModel, WheelsReferenceParams
+from .params import ControllerModel, ControllerParams, WheelsReferenceParams
 
 
 def complementary_step_mps(reference_mps: float, speed_mps: float, accel_mps2: float, gain_per_s: float,
@@ -55,6 +56,51 @@ class InertialFusion:
             self.reference_mps = complementary_step_mps(self.reference_mps, speed_mps, accel_mps2, self.gain_per_s,
                                                         self.period_s)
         return self.reference_mps
+
+
+class InertialInput:
+    """`controller.reference_speed: inertial` with the inertial reference watched. Each control sample
+    gives the newest inertial sample and whether it is new since the last control sample (a
+    PLANT_Inertial frame has come). While samples come, the reference is their fusion (InertialFusion).
+    After more than `controller.inertial_timeout_s` of control samples without a new one, the inertial
+    reference is declared failed, for good (a source declared failed is not taken back mid-stop), and
+    update() gives None. The caller reverts: channels per wheel to the wheels' reference
+    (`reversion_reference`) from the last fused value (A320: without the inertial reference, the
+    highest wheel speed with its fall capped); the single channel, which cannot re-anchor such a
+    reference, to antiskid inoperative (Supervisor.fail_reference)."""
+
+    def __init__(self, gain_per_s: float, period_s: float, timeout_s: float):
+        self.fusion = InertialFusion(gain_per_s, period_s)
+        self.limit = round(timeout_s / period_s)      # control samples without a new inertial sample
+        self.missed = 0
+        self.failed = False
+        self.failed_sample: int | None = None     # the control sample at which it was declared failed
+        self.sample = 0
+
+    @property
+    def reference_mps(self) -> float | None:
+        return self.fusion.reference_mps
+
+    def update(self, sample: tuple[float, float] | None, fresh: bool) -> float | None:
+        """The fused reference, or None once the inertial reference has failed. `sample` None: none has
+        ever come (counted as missed, the reference not yet there: the caller's fail-safe)."""
+        self.sample += 1
+        if not self.failed:
+            self.missed = 0 if fresh and sample is not None else self.missed + 1
+            if self.missed > self.limit:
+                self.failed, self.failed_sample = True, self.sample - 1
+        if self.failed or sample is None:
+            return None
+        return self.fusion.update(*sample)
+
+
+def reversion_reference(params: ControllerParams, period_s: float, groups: Sequence[Sequence[int]],
+                        wheel_count: int, from_mps: float, scheduled: bool) -> WheelsReference:
+    """The wheels' reference (controller.wheels_reference) that takes over from a failed inertial
+    reference, starting at the last fused reference `from_mps` (falling from there at its cap)."""
+    ref = WheelsReference(params.wheels_reference, params.model, period_s, groups, wheel_count, scheduled)
+    ref.reference_mps = from_mps
+    return ref
 
 
 # --- controller.reference_speed wheels -------------------------------------------------------------------

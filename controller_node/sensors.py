@@ -87,6 +87,9 @@ class Sensed:
         self.queue: deque[ControlOutput] = deque(ControlOutput(0.0, idle_mode, Status.OK)
                                                  for _ in range(p.latency_periods))
 
+    def fail_reference(self) -> None:
+        self.inner.fail_reference()
+
     def step(self, speed_mps: float, wheel_radps: float, timed_out: bool = False,
              weight_on_wheels: bool = True) -> ControlOutput:
         sd = self.p.wheel_speed_noise_sd_radps

@@ -8,6 +8,10 @@ systems provide them.
 - A wheel-speed sensor found stuck, noisy or lastingly implausible (`SensorMonitor`) is declared
   failed for the rest of the landing: that wheel's antiskid is inoperative (STATUS SENSOR_FAILED,
   MODE FAILSAFE) and its brake gets the pilot's command capped at `sensor_check.failed_torque_nm`.
+- A failed reference speed (`fail_reference`: the inertial reference lost, with the single channel, which
+  has no wheels' reference to revert to) makes the antiskid inoperative the same way, for every brake
+  (STATUS REFERENCE_FAILED, MODE FAILSAFE): with channels per wheel the channels revert to the wheels'
+  reference instead (channels.py).
 - Locked-wheel protection: above a minimum speed, a wheel far below the reference is released:
   a slip threshold (R_g*w below (1 - locked_wheel_slip) V_x), so a band that narrows with speed.
 - Hydroplane protection (`controller.protections`, 737NG): a wheel more than a fixed speed (50 kt)
@@ -124,6 +128,7 @@ class Supervisor:
         self.failed_nm = min(params.pedal_torque_nm, params.sensor_check.failed_torque_nm)
         self.ramp_step_nm = params.pedal_ramp_nm_per_s * params.period_s
         self.monitor = SensorMonitor(params.sensor_check, params.period_s)
+        self.reference_failed = False
         self.failsafe = False
         self.good = 0
         self.last_speed: float | None = None
@@ -134,6 +139,13 @@ class Supervisor:
         self.ground_samples = self.spun_samples = 0
         self.ground_limit = round(pr.touchdown_ground_s / params.period_s)
         self.spun_limit = round(pr.touchdown_spin_up_s / params.period_s)
+
+    def fail_reference(self) -> None:
+        """The reference ground speed is lost for the rest of the landing: antiskid inoperative (the
+        autobrake, which needs it, disarmed), the brake degraded as a failed sensor's."""
+        if not self.reference_failed and self.autobrake is not None:
+            self.autobrake.disarm()
+        self.reference_failed = True
 
     def overspeed(self, speed_mps: float, wheel_radps: float) -> bool:
         return self.radius_m * wheel_radps > speed_mps + self.p.wheel_overspeed_mps
@@ -195,6 +207,8 @@ class Supervisor:
         p = self.p
         if self.monitor.failed:
             return self._sensor_failed()
+        if self.reference_failed:
+            return self._sensor_failed(Status.REFERENCE_FAILED)
         if timed_out:       # no new sample: the monitor waits for one
             self.failsafe, self.good = True, 0
             return ControlOutput(p.failsafe_torque_nm, Mode.FAILSAFE, Status.SPEED_TIMEOUT)
@@ -229,7 +243,7 @@ class Supervisor:
         out = self.law.step(speed_mps, wheel_radps)
         return out if self.autobrake is None else self._limited(out, limit_nm)
 
-    def _sensor_failed(self) -> ControlOutput:
+    def _sensor_failed(self, status: Status = Status.SENSOR_FAILED) -> ControlOutput:
         """Antiskid inoperative on this wheel: the pilot's command through the cap, ramped."""
         return ControlOutput(ramp_toward(self.last_torque_nm, self.failed_nm, self.ramp_step_nm),
-                             Mode.FAILSAFE, Status.SENSOR_FAILED)
+                             Mode.FAILSAFE, status)

@@ -74,7 +74,7 @@ def events_between(summary, t0, t1):
     return [e["what"] for e in summary["events"] if t0 <= e["time_s"] <= t1]
 
 
-@pytest.mark.cost(145)
+@pytest.mark.cost(113)
 def test_every_fault_detected_and_the_aircraft_stops(faulty_run):
     out, s = faulty_run
     assert s["stopped"]
@@ -110,7 +110,7 @@ def test_babble_was_on_the_bus_and_filtered_out(faulty_run):
     assert stats["nodes"]["controller-restart1"]["exit_reason"] == "landing ended"
 
 
-@pytest.mark.cost(22)
+@pytest.mark.cost(21)
 def test_run_killed_mid_landing_keeps_a_decodable_log_and_says_so(tmp_path):
     out = tmp_path / "run"
     # in lock step: the run ends the same way at any clock, without calibration or a scaled wall time

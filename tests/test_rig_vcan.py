@@ -78,7 +78,7 @@ def test_vcan0_is_a_real_socketcan_link():
     assert got is not None and got.arbitration_id == 0x7AB and bytes(got.data) == b"\x01\x02"
 
 
-@pytest.mark.cost(90)
+@pytest.mark.cost(61)
 def test_lockstep_over_the_bus_equals_sim(lockstep_run):
     run_dir, bus = lockstep_run
     scn = load_scenario(None)
@@ -114,7 +114,7 @@ def test_lockstep_log_is_complete_and_clean(lockstep_run):
         assert stats["nodes"][node]["crc_errors"] == 0 and stats["nodes"][node]["counter_errors"] == 0
 
 
-@pytest.mark.cost(136)
+@pytest.mark.cost(96)
 def test_realtime_landing_matches_sim(realtime_run):
     """Scaled real time lands like the deterministic model (the paper's landing from 16 m/s; the
     lock-step test holds the whole landing to the paper's figures).
@@ -161,7 +161,7 @@ def test_realtime_messages_at_their_cycle_times(realtime_run):
         assert st["crc_errors"] == 0
 
 
-@pytest.mark.cost(43)
+@pytest.mark.cost(34)
 def test_candump_piped_through_cantools_decode_shows_our_signals(tmp_path):
     dump = tmp_path / "candump.txt"
     with open(dump, "w") as f:
@@ -295,7 +295,7 @@ def _stalled_run(tmp_path, *sets):
     return proc.returncode, stdout, stderr, json.loads((out / "summary.json").read_text())
 
 
-@pytest.mark.cost(46)
+@pytest.mark.cost(59)
 def test_a_stalled_plant_stops_the_run_and_says_so(tmp_path):
     """Overrun policy stop (the default): a plant stopped for 1 s of wall time ends the run with a
     non-zero exit, one error line naming the node and its lateness, and an incomplete summary."""
@@ -311,7 +311,7 @@ def test_a_stalled_plant_stops_the_run_and_says_so(tmp_path):
     assert s["realtime_breach"]["lateness_periods"] > s["scenario"]["clock"]["max_lateness_periods"]
 
 
-@pytest.mark.cost(67)
+@pytest.mark.cost(66)
 def test_a_stalled_plant_under_continue_lands_and_says_real_time_was_not_held(tmp_path):
     # A fixed scale, not calibrated: under policy continue no lateness ends the run, so a host
     # slower than this scale needs still lands, and says so as the stall does
@@ -323,7 +323,7 @@ def test_a_stalled_plant_under_continue_lands_and_says_real_time_was_not_held(tm
     assert "real time NOT HELD" in stdout and "plant" in stdout
 
 
-@pytest.mark.cost(19)
+@pytest.mark.cost(22)
 def test_an_external_controller_takes_its_place_on_the_bus(tmp_path):
     """`abs-hil run --only plant,actuator` starts two nodes and waits; a controller started by hand
     on the same bus (`--interface socketcan --channel vcan0`, as a real ECU would join) closes
@@ -354,7 +354,7 @@ def test_an_external_controller_takes_its_place_on_the_bus(tmp_path):
     assert s["stop_distance_m"] == pytest.approx(sim["stop_distance_m"], abs=0.01)
 
 
-@pytest.mark.cost(17)
+@pytest.mark.cost(26)
 def test_a_law_from_outside_the_project_lands_over_the_bus(tmp_path):
     """examples/threshold_abs.py, copied to a folder outside the checkout and run from there,
     through controller.type: the controller node loads it and sends MODE=EXTERNAL."""
@@ -376,7 +376,7 @@ def test_a_law_from_outside_the_project_lands_over_the_bus(tmp_path):
     assert log.trace["torque_ref_nm"].max() > 1000.0      # it braked
 
 
-@pytest.mark.cost(78)
+@pytest.mark.cost(116)
 def test_a_campaigns_worst_landing_replays_over_the_bus(tmp_path):
     """`abs-hil campaign --replay 1`: the worst variant re-landed by the three node processes, in lock
     step (equal to the engine but for the DBC's resolution) and in real time (held, or said: exit 5)."""
@@ -402,7 +402,7 @@ def test_a_campaigns_worst_landing_replays_over_the_bus(tmp_path):
         assert not real["flagged"] and real["bus"]["realtime_held"] and proc.returncode == 0, proc.stderr
 
 
-@pytest.mark.cost(42)
+@pytest.mark.cost(33)
 def test_per_wheel_channels_over_vcan0_land_as_sim_on_can_fd_frames(tmp_path):
     """Per-wheel channels on split friction over a real vcan0 (MTU 72): the CAN FD frames go out and
     decode, a feedback frame per brake per cycle, and the lock-step landing is sim's with the DBC

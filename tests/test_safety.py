@@ -171,8 +171,11 @@ def test_deep_slip_episodes_and_matrix_shape():
     from abs_hil.rig.fault_matrix import with_faults
     for _, _, faults, sets in rows:                      # every row passes the scenario loader's checks
         assert [f.kind for f in with_faults(Scenario(), faults, sets).faults] == [f["kind"] for f in faults]
-    each = [(name, sets) for name, _, _, sets in rows if sets]
+    each = [(name, sets) for name, _, _, sets in rows if sets and "PLANT_Inertial" not in name]
     assert len(each) == 3 and all(sets == ["controller.channels=individual"] for _, sets in each)
+    inertial = [sets for name, _, faults, sets in rows if faults[0].get("message") == "PLANT_Inertial"]
+    assert inertial == [["controller.reference_speed=inertial"],
+                        ["controller.reference_speed=inertial", "controller.channels=individual"]]
 
 
 def test_the_fault_matrix_cannot_take_an_invalid_fault():

@@ -56,11 +56,13 @@ class DecodedLog:
 # FAILSAFE are normal running).
 ANNUNCIATED = {
     ("CONTROLLER_TorqueRef", "STATUS"): ("SPEED_TIMEOUT", "SPEED_IMPLAUSIBLE", "LOCKED_WHEEL_RELEASE", "E2E_ERROR",
-                                            "SENSOR_FAILED", "HYDROPLANE_RELEASE"),
+                                            "SENSOR_FAILED", "HYDROPLANE_RELEASE", "REFERENCE_FAILED"),
     ("CONTROLLER_TorqueRef", "MODE"): ("FAILSAFE",),
     ("CONTROLLER_TorqueRef", "AUTOBRAKE_STATE"): ("DISARMED",),     # a pedal input took over (or a failed sensor)
     ("ACTUATOR_Feedback", "STATUS"): ("REF_TIMEOUT_SAFE_RAMP", "E2E_ERROR"),
     ("PLANT_Diag", "STATUS"): ("FEEDBACK_TIMEOUT_HOLD", "E2E_ERROR"),
+    # the controller running on a reversion: the wheels' reference after the inertial one failed
+    ("CONTROLLER_Status", "NODE_STATE"): ("DEGRADED",),
 }
 # Per-wheel channels (abs_hil/bus/wheel_frames.py): the same, wheel by wheel
 for _k in range(1, 5):

@@ -194,6 +194,13 @@ class Scenario:
             if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
                 raise ScenarioError(f"{key}: {period} is not a whole multiple of plant.frame_period_s "
                                     f"= {self.plant.frame_period_s}")
+        if self.controller.reference_speed == "inertial":
+            # PLANT_Inertial goes out whenever either output changes: at the faster one's rate
+            fastest = max(self.inertial.ground_speed.rate_hz, self.inertial.accel.rate_hz)
+            if self.controller.inertial_timeout_s <= 1.0 / fastest:
+                raise ScenarioError(f"controller.inertial_timeout_s: {self.controller.inertial_timeout_s} s is not "
+                                    f"longer than the inertial reference's sample period, 1 / {fastest} Hz: it "
+                                    "would be declared failed between two samples")
         touchdown = self.initial.aircraft_speed_mps
         v1 = self.plant.rto.reject_speed_mps
         if v1 is not None:      # a rejected take-off: it starts slower and brakes from V1

@@ -50,6 +50,9 @@ STUCK_AT_RADPS = 133.0   # about the paper wheel's speed at the onset (V = 53 m/
 # The rows of one wheel's failure: a channel and a brake per wheel (the per-wheel frames, docs/bus.md).
 # The paper's aircraft is symmetric, so its fault-free landing is the single channel's (tests/test_channels.py).
 EACH_WHEEL = ["controller.channels=individual"]
+# The rows of the inertial reference's failure: the reference from it (controller.reference_speed inertial,
+# whose fault-free landing is within 0.2 % of the measured one in distance: docs/reference-speed.md)
+INERTIAL = ["controller.reference_speed=inertial"]
 
 
 def matrix(period_s: float) -> list[tuple[str, str, list[dict], list[str]]]:
@@ -103,7 +106,14 @@ def matrix(period_s: float) -> list[tuple[str, str, list[dict], list[str]]]:
          [{"kind": "stuck_sensor", "node": "actuator", "path": "tx", "message": "ACTUATOR_Feedback_2",
            "signal": "TORQUE_MEAS", "value": 0.0, "start_s": on}]),
     ]
-    return [(n, k, f, []) for n, k, f in rows] + [(n, k, f, EACH_WHEEL) for n, k, f in each]
+    # PLANT_Inertial lost for good at the controller: declared failed after controller.inertial_timeout_s;
+    # the single channel's antiskid goes inoperative (REFERENCE_FAILED), channels per wheel revert to the
+    # wheels' reference (A320: the highest wheel speed, its fall capped); NODE_STATE DEGRADED either way
+    lost = {"kind": "loss", "rate": 1.0, "node": "controller", "path": "rx", "message": "PLANT_Inertial", "start_s": on}
+    inertial = [("inertial reference lost (PLANT_Inertial), one channel", "stops", [lost], INERTIAL),
+                ("inertial reference lost (PLANT_Inertial), a channel per wheel", "stops", [lost],
+                 INERTIAL + EACH_WHEEL)]
+    return [(n, k, f, []) for n, k, f in rows] + [(n, k, f, EACH_WHEEL) for n, k, f in each] + inertial
 
 
 def event_kind(what: str) -> str:
@@ -138,6 +148,8 @@ def must_annunciate(fault: dict) -> tuple[str, ...]:
     kind = fault["kind"]
     node = fault.get("node", "controller")
     e2e = lambda *what: tuple(f"{node} {w}" for w in what)     # noqa: E731
+    if fault.get("message") == "PLANT_Inertial":       # not a timeout of the speeds: the reference's reversion
+        return ("controller DEGRADED", "controller REFERENCE_FAILED")
     if kind in ("loss", "burst_loss"):
         return e2e("E2E_ERROR", "E2E_SEQ_ERRORS", "FRAMES_LOST", "E2E_TIMEOUTS") + TIMEOUT_REACTIONS[node]
     if kind in ("jitter", "duplicate", "reorder"):
@@ -195,11 +207,11 @@ def judge(name: str, kind: str, faults: list[dict], run_dir: Path, summary: dict
     long_deep = [(a, b) for a, b in deep_episodes(trace["time_s"][after], trace["slip"][after], k_c)
                  if b - a > DEEP_ANNUNCIATION_S]
     all_events = summary.get("events", [])
-    # SENSOR_FAILED is latched: from its first frame it stands on the bus in every torque reference, the
-    # antiskid-inoperative annunciation, so a deep slip after it (a degraded brake on a low-friction
-    # curve can lock the wheel) is annunciated.
-    failed_at = next((e["time_s"] for e in all_events if event_kind(e["what"]) == f"{SENSOR_READER} SENSOR_FAILED"),
-                     None)
+    # SENSOR_FAILED and REFERENCE_FAILED are latched: from the first frame each stands on the bus in every
+    # torque reference, the antiskid-inoperative annunciation, so a deep slip after it (a degraded brake
+    # can lock the wheel) is annunciated.
+    failed_at = next((e["time_s"] for e in all_events if event_kind(e["what"]) in
+                      (f"{SENSOR_READER} SENSOR_FAILED", f"{SENSOR_READER} REFERENCE_FAILED")), None)
     deep_ok = all(any(a - DEEP_ANNUNCIATION_S <= e["time_s"] <= b for e in all_events)
                   or (failed_at is not None and failed_at <= a) for a, b in long_deep)
     rejected = sum(n["crc_errors"] + n["counter_errors"] for n in nodes)
@@ -295,6 +307,19 @@ def land_sensor_fault(scn: Scenario, faults: list[dict]) -> dict:
                      if f.get("signal", "").startswith("WHEEL_SPEED_")})
     landing = run_landing(scn, sensed=sensor_fault(faults), sensed_wheels=wheels or None)
     return summarize(landing.trace, scn, stopped=landing.stopped, source="sim", reason=landing.reason)
+
+
+def land_inertial_fault(scn: Scenario, faults: list[dict]) -> dict:
+    """The landing of `scn` in one process with the inertial reference lost at the controller (a loss
+    of PLANT_Inertial at rate 1, for good): its summary, and when the reference was declared failed."""
+    onsets = [f["start_s"] for f in faults if f.get("message") == "PLANT_Inertial" and f["kind"] == "loss"
+              and f.get("rate", 1.0) == 1.0 and "end_s" not in f]
+    if len(onsets) != len(faults):
+        raise ValueError("only the inertial reference lost for good (PLANT_Inertial, loss at rate 1, no end) lands "
+                         "in one process here")
+    landing = run_landing(scn, inertial_lost_s=min(onsets))
+    summary = summarize(landing.trace, scn, stopped=landing.stopped, source="sim", reason=landing.reason)
+    return {**summary, "inertial_failed_at_s": landing.inertial_failed_s}
 
 
 def _mkdir(p: Path) -> Path:

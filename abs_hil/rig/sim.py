@@ -32,7 +32,7 @@ from actuator_node.model import make_actuator
 from controller_node.autobrake import autobrake_mode_code
 from controller_node.channels import Channels
 from controller_node.law import make_controller
-from controller_node.reference_speed import InertialFusion, WheelsReference, released_output
+from controller_node.reference_speed import InertialInput, WheelsReference, released_output
 from controller_node.sensors import WheelNoise, without_noise
 from plant_node.inertial import InertialReference
 from plant_node.plant import make_plant
@@ -44,10 +44,12 @@ class Landing:
     trace: dict          # column -> np.ndarray, one row per frame cycle plus the stop instant
     stopped: bool
     reason: str
+    inertial_failed_s: float | None = None     # when the inertial reference was declared failed
 
 
 def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float], tuple[float, float]] | None = None,
-                feedback: str | None = None, sensed_wheels: Sequence[int] | None = None) -> Landing:
+                feedback: str | None = None, sensed_wheels: Sequence[int] | None = None,
+                inertial_lost_s: float | None = None) -> Landing:
     """The landing in one process. With `codec` (abs_hil.bus.codec.Codec), every value that crosses the
     bus on the rig goes through its DBC encoding and back (speeds, torque reference, measured
     torque): the rig's one difference from the exact in-process landing, so that lock-step over a
@@ -58,7 +60,14 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     `feedback` (default `clock.plant_feedback`, where auto is answer: `sim` has no time scale) is the
     torque the plant integrates t_k -> t_k+1 with: answer, the actuator's answer to t_k, as lock step
     does; latest, the answer to t_k-1 (none before the first), as a plant node at time scale 1.0
-    does: the same loop, so that such a landing can be held to this one."""
+    does: the same loop, so that such a landing can be held to this one.
+
+    `inertial_lost_s`: with controller.reference_speed inertial, no inertial sample reaches the controller
+    from this time on (the fault matrix's failed inertial reference: PLANT_Inertial lost at the controller).
+    Once it is declared failed (controller_node/reference_speed.py's InertialInput), channels per wheel
+    revert to the wheels' reference, and the single channel's antiskid goes inoperative."""
+    if inertial_lost_s is not None and inertial_lost_s <= 0.0:
+        raise ValueError("inertial_lost_s: the inertial reference must have given a sample first: > 0")
     wire = _Wire(codec, int(autobrake_mode_code(scn.controller))) if codec is not None else None
     plant = make_plant(scn)
     cycle_s = scn.plant.frame_period_s
@@ -84,7 +93,10 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
                                   [tuple(range(count))], count, scheduled=False)
                   if scn.controller.reference_speed == "wheels" and not per_wheel else None)
     irs = InertialReference(scn.inertial) if scn.controller.reference_speed == "inertial" else None
-    fusion = InertialFusion(scn.controller.inertial_fusion_gain_per_s, scn.controller.period_s) if irs else None
+    inertial = (InertialInput(scn.controller.inertial_fusion_gain_per_s, scn.controller.period_s,
+                              scn.controller.inertial_timeout_s) if irs else None)
+    irs_sent: tuple[float, float] | None = None      # the plant sends a sample that differs from the last
+    irs_held: tuple[float, float] | None = None      # the newest the controller has received
     last_v = plant.outputs().aircraft_speed_mps     # the acceleration the inertial reference measures
     accel_mps2 = 0.0
     steps = scn.plant.steps_per_frame
@@ -116,9 +128,25 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
             last_v = out.aircraft_speed_mps
         if k % control_every == 0:
             v_ref = out.aircraft_speed_mps
-            if irs is not None and fusion is not None:
+            if irs is not None and inertial is not None:
                 sample = irs.sample(out.time_s, out.aircraft_speed_mps, accel_mps2)
-                v_ref = fusion.update(*(sample if wire is None else wire.inertial(sample)))
+                fresh = sample != irs_sent
+                irs_sent = sample
+                if inertial_lost_s is not None and out.time_s >= inertial_lost_s - 1e-9:
+                    fresh = False
+                elif fresh:
+                    irs_held = sample if wire is None else wire.inertial(sample)
+                fused = inertial.update(irs_held, fresh)
+                if fused is None:       # failed: the wheels' reference from the last fused value on, or
+                    from_mps = inertial.reference_mps       # the single channel's antiskid inoperative
+                    assert from_mps is not None     # inertial_lost_s > 0: the first sample came
+                    if per_wheel:
+                        channels.revert_to_wheels(from_mps)
+                    else:
+                        controller.fail_reference()
+                    v_ref = from_mps        # as the controller node has it: the last fused value
+                else:
+                    v_ref = fused
             if per_wheel:
                 speeds, pedals, wow = plant.wheel_speeds(), plant.brake_pedals(), out.weight_on_wheels
                 if wire is not None:
@@ -176,7 +204,9 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     gear = np.array(extras, dtype=float)
     names = BODY_COLUMNS + wheel_columns(count) + channel_columns(count)
     trace.update({name: gear[:, i] for i, name in enumerate(names)})
-    return Landing(trace, out.stopped, reason)
+    failed_s = (inertial.failed_sample * scn.controller.period_s
+                if inertial is not None and inertial.failed_sample is not None else None)
+    return Landing(trace, out.stopped, reason, failed_s)
 
 
 def _channel_row(commands: list) -> list[float]:
