@@ -13,9 +13,10 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import deque
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-import numpy as np
+if TYPE_CHECKING:       # numpy for the engine's arrays only: not in the controller node's start-up
+    import numpy as np
 
 from .ablf import ControlOutput
 from .modes import Status
@@ -45,6 +46,7 @@ def unit_noise(seed: int, k: int) -> float:
 
 def unit_noise_array(seed: np.ndarray, k: int) -> np.ndarray:
     """`unit_noise` of every stream in `seed` at sample k, bit for bit (tests/test_sensors.py)."""
+    import numpy as np
     base = ((seed.astype(np.uint64) & np.uint64(0xFFFFFFFF)) << np.uint64(32)) | np.uint64((4 * k) & 0xFFFFFFFF)
     total = np.zeros(seed.shape)
     for j in range(4):

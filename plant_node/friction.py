@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import bisect
 import math
-from typing import Protocol, Sequence
+from typing import TYPE_CHECKING, Protocol, Sequence
 
-import numpy as np
+if TYPE_CHECKING:       # numpy only where called: not in the node processes' start-up
+    import numpy as np
 
 from .params import RunwayParams, TireParams
 from .pchip import Pchip, pchip_peak
@@ -99,6 +100,7 @@ class Runway:
 
     def optimal_slip_at(self, distance_m: np.ndarray) -> np.ndarray:
         """lambda* of the surface under the wheel at each distance."""
+        import numpy as np
         idx = np.searchsorted(np.asarray(self.starts_m), np.asarray(distance_m, dtype=float), side="right") - 1
         return np.asarray([c.lambda_star for c in self.curves])[np.clip(idx, 0, None)]
 

@@ -19,15 +19,19 @@ the table. numpy for building; the evaluation the plant calls 50 times a cycle i
 from __future__ import annotations
 
 from bisect import bisect_right
-from typing import Sequence, Union
+from typing import TYPE_CHECKING, Sequence, Union
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
-Points = Union[Sequence[float], np.ndarray]
+# numpy only where these are called: the node processes import this module and never need it
+# (1.3 s of every node's start-up in the UML guest)
+Points = Union[Sequence[float], "np.ndarray"]
 
 
 def pchip_slopes(x: Points, y: Points) -> np.ndarray:
     """d(y)/d(x) of the interpolant at each point (x rising strictly, at least two points)."""
+    import numpy as np
     xa, ya = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     h = np.diff(xa)
     delta = np.diff(ya) / h
@@ -48,6 +52,7 @@ def pchip_slopes(x: Points, y: Points) -> np.ndarray:
 
 def _end_slope(h0: float, h1: float, delta0: float, delta1: float) -> float:
     """The three-point slope at an end, where h0 and delta0 are the end piece's, shape-preserved."""
+    import numpy as np
     d = ((2.0 * h0 + h1) * delta0 - h0 * delta1) / (h0 + h1)
     if np.sign(d) != np.sign(delta0):
         return 0.0
@@ -66,6 +71,7 @@ class Pchip:
     it); the vectorised engine takes them as arrays."""
 
     def __init__(self, x: Points, y: Points):
+        import numpy as np
         xa, ya = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         d = pchip_slopes(xa, ya)
         h = np.diff(xa)
@@ -84,6 +90,7 @@ class Pchip:
 
     def values(self, x: np.ndarray) -> np.ndarray:
         """The interpolant at many points at once (figures, tests): the same arithmetic."""
+        import numpy as np
         base, c0, c1, c2, c3 = np.asarray(self.pieces)[np.searchsorted(np.asarray(self.breaks), x, side="right")].T
         t = x - base
         return c0 + t * (c1 + t * (c2 + t * c3))

@@ -1,9 +1,13 @@
 """The plant's landing states, regions and diagnostic status, as the DBC's value tables define
 them (tests/test_enums.py holds every enum equal to its table)."""
 
-from enum import IntEnum
+from __future__ import annotations
 
-import numpy as np
+from enum import IntEnum
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:       # numpy only where called: not in the node processes' start-up
+    import numpy as np
 
 
 class LandingState(IntEnum):
@@ -53,4 +57,5 @@ def region_of(slip: float, lambda_star: float, k_c: float) -> Region:
 def regions_of(slip: np.ndarray, lambda_star: float | np.ndarray, k_c: float | np.ndarray) -> np.ndarray:
     """Fig. 3's region (Region values) of every slip value: the one classification (lambda* and k_c
     one value, or one per slip value)."""
+    import numpy as np
     return np.where(slip <= lambda_star, Region.HEALTHY, np.where(slip <= k_c, Region.LIGHT, Region.DEEP))

@@ -17,13 +17,23 @@ from __future__ import annotations
 
 import math
 import os
+import statistics
 import time
 from dataclasses import dataclass
 from typing import Callable
 
-import numpy as np
-
 from abs_hil.params import ScenarioError
+
+
+def linear_percentiles(samples: list[float]) -> tuple[float, float, float]:
+    """(p50, p99, max) of a node's samples, interpolated linearly between order statistics (numpy's
+    default percentile, to its rounding; statistics' inclusive quantiles), 0 for none."""
+    if not samples:
+        return 0.0, 0.0, 0.0
+    if len(samples) == 1:
+        return samples[0], samples[0], samples[0]
+    q = statistics.quantiles(samples, n=100, method="inclusive")
+    return q[49], q[98], max(samples)
 
 
 @dataclass(frozen=True)
@@ -146,8 +156,11 @@ class LatenessStats:
     def write_csv(self, path) -> None:
         """One row per cycle run: its release's wall offset in the run, lateness and execution time."""
         n = min(len(self.samples), len(self.exec_samples), len(self.release_s))
-        rows = np.column_stack([self.release_s[:n], self.samples[:n], self.exec_samples[:n]])
-        np.savetxt(path, rows, delimiter=",", header="release_wall_s,lateness_s,exec_s", comments="", fmt="%.7g")
+        # no numpy in a node (its import is 1.3 s of start-up in the UML guest): numpy.savetxt's %.7g
+        rows = zip(self.release_s[:n], self.samples[:n], self.exec_samples[:n])
+        with open(path, "w") as f:
+            f.write("release_wall_s,lateness_s,exec_s\n")
+            f.writelines("%.7g,%.7g,%.7g\n" % row for row in rows)
 
     def summary(self) -> dict:
         out = {"cycles": len(self.samples), "skipped_cycles": self.skipped, "deadline_misses": self.misses,
@@ -156,8 +169,7 @@ class LatenessStats:
         scheduled = len(self.samples) + self.skipped
         out["miss_rate"] = self.misses / scheduled if scheduled else 0.0
         for key, samples in (("lateness", self.samples), ("exec", self.exec_samples)):
-            a = np.asarray(samples) if samples else np.zeros(1)
-            p50, p99, mx = float(np.percentile(a, 50)), float(np.percentile(a, 99)), float(a.max())
+            p50, p99, mx = linear_percentiles(samples)
             out.update({f"{key}_p50_s": p50, f"{key}_p99_s": p99, f"{key}_max_s": mx})
             if key == "lateness":
                 s = self.time_scale
