@@ -251,10 +251,12 @@ def run_fault_matrix(scn: Scenario, out_dir: Path, only: list[str] | None = None
     scn = from_mapping(scn.as_dict(), ["controller.type=ablf", "clock.mode=realtime", "faults=[]"])
     period = scn.plant.frame_period_s
     with stop_signals() as caught:    # a signal ends the row under way, and no other starts
-        # one time scale for every row, measured on a landing with a channel per wheel where such a row
-        # will run: a brake per wheel is the costlier cycle (four actuator models once the commands part)
-        each = [sets for name, _, _, sets in matrix(period) if sets and (not only or any(o in name for o in only))]
-        scale = resolve_time_scale(with_faults(scn, [], each[0]) if each else scn, out_dir / "calibration")
+        # one time scale for every row, measured on the costliest cycle among the rows that will run: every
+        # row's --set lines at once (a brake per wheel: four actuator models once the commands part; the
+        # inertial reference: one frame more)
+        sets = list(dict.fromkeys(line for name, _, _, row_sets in matrix(period)
+                                  if not only or any(o in name for o in only) for line in row_sets))
+        scale = resolve_time_scale(with_faults(scn, [], sets), out_dir / "calibration")
         base_summary, _ = run_rig(scn, _mkdir(out_dir / "00-fault-free"), progress=False, time_scale=scale)
         rows = []
         for i, (name, kind, faults, sets) in enumerate(matrix(period), start=1):
