@@ -125,3 +125,17 @@ def test_the_check_sees_an_upward_import():
     assert [layer_of(m) > mine for _, m in found] == [False, True, True]
     assert layer_of("plant_node.__main__") > layer_of("abs_hil.node.link") > layer_of("plant_node.plant")
     assert layer_of("abs_hil.cli.run") == len(LAYERS) - 1
+
+
+def test_the_node_processes_do_not_import_numpy():
+    """numpy is 1.3 s of a node's 3.3 s of imports in the UML guest, at every rig launch
+    (docs/testing.md): a node process imports it only where a table, an array or the engine is used."""
+    import subprocess
+    import sys
+    code = ("import sys; import abs_hil.lazy_asammdf as la; la.defer(); "
+            "import plant_node.__main__, controller_node.__main__, actuator_node.__main__; "
+            "print(sorted(m for m in sys.modules if m == 'numpy' or m.startswith('numpy.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
+                         cwd=Path(__file__).resolve().parents[1])
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
