@@ -6,6 +6,8 @@ Shares are balanced by each test's `cost` marker (seconds of wall time in the gu
 1 where a test has none), longest first onto the lightest share. A share may get no test when N
 exceeds the selection's groups; pytest then exits 5, and scripts/vcan_tests.sh accepts that only
 while the shares together ran tests.
+
+And one fixture the fault rows' tests share: `paper_summary`, the fault-free paper landing.
 """
 
 from __future__ import annotations
@@ -70,3 +72,15 @@ def pytest_collection_modifyitems(config, items):
     keep = [item for item in items if group_key(item) in mine]
     config.hook.pytest_deselected(items=[item for item in items if group_key(item) not in mine])
     items[:] = keep
+
+
+@pytest.fixture(scope="session")
+def paper_summary():
+    """The fault-free paper landing's summary, in process, once per worker: what the fault-matrix rows
+    landed in one process are measured against (25.735(e)'s share of its mean deceleration)."""
+    from abs_hil.analysis.summary import summarize
+    from abs_hil.config.scenario import load_scenario
+    from abs_hil.rig.sim import run_landing
+    scn = load_scenario("paper")
+    landing = run_landing(scn)
+    return summarize(landing.trace, scn, stopped=landing.stopped, source="sim")

@@ -246,15 +246,8 @@ def test_the_fault_matrix_has_five_sensor_rows():
     assert {f[0]["kind"] for _, f, _ in rows} == {"stuck_sensor", "noisy_sensor"} and len(rows) == 5
 
 
-@pytest.fixture(scope="module")
-def paper_summary():
-    scn = load_scenario("paper")
-    landing = run_landing(scn)
-    return summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
-
-
 # A row each (about 5 s of CPU for one channel, 25 s for a channel per wheel): pytest-xdist spreads
-# them over the workers; the fault-free landing once per worker (its module fixture)
+# them over the workers; the fault-free landing once per worker (conftest.py's paper_summary)
 @pytest.mark.slow
 @pytest.mark.parametrize("row, faults, sets", [pytest.param(*r, id=r[0]) for r in _sensor_rows()])
 def test_the_fault_matrix_sensor_rows_pass_in_one_process(row, faults, sets, paper_summary):

@@ -106,14 +106,6 @@ def _inertial_rows():
             if faults[0].get("message") == "PLANT_Inertial"]
 
 
-@pytest.fixture(scope="module")
-def paper_summary():
-    from abs_hil.analysis.summary import summarize
-    scn = load_scenario("paper")
-    landing = run_landing(scn)
-    return summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("row, faults, sets", [pytest.param(*r, id=r[0]) for r in _inertial_rows()])
 def test_the_fault_matrix_inertial_rows_pass_in_one_process(row, faults, sets, paper_summary):
