@@ -107,8 +107,8 @@ def matrix(period_s: float) -> list[tuple[str, str, list[dict], list[str]]]:
            "signal": "TORQUE_MEAS", "value": 0.0, "start_s": on}]),
     ]
     # PLANT_Inertial lost for good at the controller: declared failed after controller.inertial_timeout_s;
-    # the single channel's antiskid goes inoperative (REFERENCE_FAILED), channels per wheel revert to the
-    # wheels' reference (A320: the highest wheel speed, its fall capped); NODE_STATE DEGRADED either way
+    # the single channel's antiskid goes inoperative (REFERENCE_FAILED, MODE FAILSAFE), channels per wheel
+    # revert to the wheels' reference (A320: the highest wheel speed, its fall capped; NODE_STATE DEGRADED)
     lost = {"kind": "loss", "rate": 1.0, "node": "controller", "path": "rx", "message": "PLANT_Inertial", "start_s": on}
     inertial = [("inertial reference lost (PLANT_Inertial), one channel", "stops", [lost], INERTIAL),
                 ("inertial reference lost (PLANT_Inertial), a channel per wheel", "stops", [lost],
