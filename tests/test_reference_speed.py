@@ -139,10 +139,12 @@ def test_a_lost_inertial_reference_over_a_bus_lands_as_sim_and_is_annunciated(tm
     scn = fault_matrix.with_faults(load_scenario("paper", base), [lost], [
         "clock.mode=lockstep", "can.interface=virtual", f"can.channel=irs-lost-{channels}"])
     results, landing, codec = lockstep_equals_sim(scn, tmp_path, inertial_lost_s=1.01)
-    intact = run_landing(load_scenario("paper", base))
+    intact = run_landing(load_scenario("paper", base), codec=codec)
     assert landing.inertial_failed_s == pytest.approx(1.101, abs=1e-9)    # the last frame at 1.00 s, + 0.1 s
     assert results["controller"]["inertial_failed_at_s"] == landing.inertial_failed_s
-    assert landing.trace["distance_m"][-1] != intact.trace["distance_m"][-1]       # the reversion mattered
+    assert intact.inertial_failed_s is None
+    # the reversion mattered: against the same landing with its inertial reference intact
+    assert abs(landing.trace["distance_m"][-1] / intact.trace["distance_m"][-1] - 1.0) > 1e-3
     events = {what for _, what in read_log(tmp_path / "bus.log", codec, scn).events}
     statuses = results["controller"]["samples_by_status"]
     if channels == "single":        # antiskid inoperative: MODE FAILSAFE, and the node's state with it
