@@ -110,15 +110,14 @@ def run(scn, codec, args) -> dict:
     stats = serve(link, "PLANT_Speeds", "CONTROLLER_Status", scn.plant.frame_period_s, on_cycle, node_state,
                   hops=1, epoch_s=args.epoch)
     return {**stats, "samples_by_mode": dict(modes), "samples_by_status": dict(statuses),
-            **inertial_stats(scn, watch)}
+            **inertial_stats(watch)}
 
 
-def inertial_stats(scn, watch) -> dict:
+def inertial_stats(watch) -> dict:
     """The statistics' word on the inertial reference: when it was declared failed (None: it was not)."""
     if watch is None:
         return {}
-    failed = watch.failed_sample
-    return {"inertial_failed_at_s": None if failed is None else failed * scn.controller.period_s}
+    return {"inertial_failed_at_s": watch.failed_at_s}
 
 
 def run_channels(scn, codec, args, link, reference, watch) -> dict:
@@ -178,7 +177,7 @@ def run_channels(scn, codec, args, link, reference, watch) -> dict:
     stats = serve(link, frames.speeds, "CONTROLLER_Status", scn.plant.frame_period_s, on_cycle, node_state,
                   hops=1, epoch_s=args.epoch)
     return {**stats, "samples_by_mode": dict(modes), "samples_by_status": dict(statuses),
-            **inertial_stats(scn, watch)}
+            **inertial_stats(watch)}
 
 
 def main(argv=None) -> int:

@@ -37,7 +37,7 @@ from .ablf import ControlOutput
 from .law import make_controller
 from .modes import Status
 from .params import ControllerParams
-from .reference_speed import WheelsReference, released_output, reversion_reference
+from .reference_speed import WheelsReference, released_output
 from .sensors import WheelNoise, without_noise
 
 
@@ -134,8 +134,9 @@ class Channels:
         every channel's slip is against the wheels' reference, with its scheduled releases, from the
         last fused reference down."""
         if self.reference is None:
-            self.reference = reversion_reference(self.params, self.period_s, self.groups, self.count, from_mps,
-                                                 scheduled=True)
+            p = self.params
+            self.reference = WheelsReference(p.wheels_reference, p.model, self.period_s, self.groups, self.count)
+            self.reference.reference_mps = from_mps
 
     def step(self, speed_mps: float, wheel_speeds_radps: Sequence[float], timed_out: bool = False,
              pedals: Sequence[float] | None = None, weight_on_wheels: bool = True) -> list[ControlOutput]:

@@ -33,7 +33,7 @@ from plant_node.params import WheelParams
 
 from .ablf import ControlOutput
 from .modes import Status
-from .params import ControllerModel, ControllerParams, WheelsReferenceParams
+from .params import ControllerModel, WheelsReferenceParams
 
 
 def complementary_step_mps(reference_mps: float, speed_mps: float, accel_mps2: float, gain_per_s: float,
@@ -65,7 +65,7 @@ class InertialInput:
     After more than `controller.inertial_timeout_s` of control samples without a new one, the inertial
     reference is declared failed, for good (a source declared failed is not taken back mid-stop), and
     update() gives None. The caller reverts: channels per wheel to the wheels' reference
-    (`reversion_reference`) from the last fused value (A320: without the inertial reference, the
+    (Channels.revert_to_wheels) from the last fused value (A320: without the inertial reference, the
     highest wheel speed with its fall capped); the single channel, which cannot re-anchor such a
     reference, to antiskid inoperative (Supervisor.fail_reference)."""
 
@@ -81,6 +81,11 @@ class InertialInput:
     def reference_mps(self) -> float | None:
         return self.fusion.reference_mps
 
+    @property
+    def failed_at_s(self) -> float | None:
+        """When it was declared failed, from the first control sample (None: it was not)."""
+        return None if self.failed_sample is None else self.failed_sample * self.fusion.period_s
+
     def update(self, sample: tuple[float, float] | None, fresh: bool) -> float | None:
         """The fused reference, or None once the inertial reference has failed. `sample` None: none has
         ever come (counted as missed, the reference not yet there: the caller's fail-safe)."""
@@ -92,15 +97,6 @@ class InertialInput:
         if self.failed or sample is None:
             return None
         return self.fusion.update(*sample)
-
-
-def reversion_reference(params: ControllerParams, period_s: float, groups: Sequence[Sequence[int]],
-                        wheel_count: int, from_mps: float, scheduled: bool) -> WheelsReference:
-    """The wheels' reference (controller.wheels_reference) that takes over from a failed inertial
-    reference, starting at the last fused reference `from_mps` (falling from there at its cap)."""
-    ref = WheelsReference(params.wheels_reference, params.model, period_s, groups, wheel_count, scheduled)
-    ref.reference_mps = from_mps
-    return ref
 
 
 # --- controller.reference_speed wheels -------------------------------------------------------------------

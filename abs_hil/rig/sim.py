@@ -204,9 +204,7 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     gear = np.array(extras, dtype=float)
     names = BODY_COLUMNS + wheel_columns(count) + channel_columns(count)
     trace.update({name: gear[:, i] for i, name in enumerate(names)})
-    failed_s = (inertial.failed_sample * scn.controller.period_s
-                if inertial is not None and inertial.failed_sample is not None else None)
-    return Landing(trace, out.stopped, reason, failed_s)
+    return Landing(trace, out.stopped, reason, inertial.failed_at_s if inertial is not None else None)
 
 
 def _channel_row(commands: list) -> list[float]:
