@@ -96,6 +96,11 @@ def run(scn, codec, args) -> dict:
     # received, so the cycle never waits on the chain; answer: once this cycle's answer has come.
     feedback = plant_feedback(scn.clock.plant_feedback, link.run.time_scale)
     sample_at_release = not lockstep and feedback == "latest"
+    # latest: the releases after the first at which some brake's answer to the last cycle had not come
+    # (no new feedback since the release before), so that the plant integrated on one a cycle older than
+    # sim's latest loop: such a landing is no longer sim's, though no node missed a deadline
+    late_feedback = 0
+    seen = [0] * len(feedbacks)
 
     def sample_feedback(torque):
         """The newest accepted feedback's torque (held when feedback stops coming), and its E2E
@@ -181,6 +186,9 @@ def run(scn, codec, args) -> dict:
                 if sample_at_release:
                     link.now_s = clock.sim_time_s()
                     torque = sample_feedback(torque)
+                    counts = [accepted[n] for n in feedbacks]
+                    late_feedback += k > 0 and any(c == s for c, s in zip(counts, seen))
+                    seen = counts
             if per_wheel:
                 link.send("PLANT_WheelSpeeds", speeds_signals(out.aircraft_speed_mps, plant.wheel_speeds(),
                                                               out.weight_on_wheels, plant.brake_pedals(),
@@ -237,7 +245,8 @@ def run(scn, codec, args) -> dict:
     out = plant.outputs()
     # (loop_wall_per_cycle_s, from link.stats, is what `clock.time_scale: auto` measures in lock-step)
     stats = link.stats(exit_reason=reason, sim_time_s=out.time_s, stop_distance_m=out.distance_m,
-                       feedback_hold_cycles=hold_cycles, plant_feedback="lockstep" if lockstep else feedback)
+                       feedback_hold_cycles=hold_cycles, plant_feedback="lockstep" if lockstep else feedback,
+                       late_feedback_cycles=late_feedback)
     if reason == "overrun":
         raise RealtimeNotHeld(overrun, stats)
     return stats

@@ -48,9 +48,14 @@ def test_three_nodes_over_udp_multicast_land_as_sim_in_real_time(tmp_path):
     # At 1.0 the plant takes the latest feedback at its release, so there a controller or actuator
     # late for a deadline, skipped or not, gave the plant an answer a cycle older (seen on a fresh
     # clone: calibration kept 1.0, the actuator missed 2 of 3755 deadlines, +0.24 % in stop time).
+    # No deadline missed, the answer can still come after the plant's release (seen: 0 misses, +0.18 %
+    # in distance): the plant counts those releases, late_feedback_cycles.
     def behind(s: dict) -> dict:
         counted = "deadline_misses" if s["time_scale"] >= 1.0 else "skipped_cycles"
-        return {f"{n} {counted}": s["overruns"][n][counted] for n in ("controller", "actuator")}
+        late = {f"{n} {counted}": s["overruns"][n][counted] for n in ("controller", "actuator")}
+        if s["time_scale"] >= 1.0:
+            late["plant late_feedback_cycles"] = s["overruns"]["plant"]["late_feedback_cycles"]
+        return late
 
     _, out, s, tries = land_with_the_rigs_remedy(
         lambda sets, out: in_netns(sys.executable, "-m", "abs_hil", "run", "--quiet", *UDP, *SHORT, *sets,

@@ -193,8 +193,10 @@ def pick_scale(cycle_wall_s: float, period_s: float, utilisation: float, cycles:
                      f"{utilisation:g})")
 
 
+# late_feedback_cycles: the plant's only (plant_node/__main__.py), at clock.plant_feedback latest
 BREACH_KEYS = ("cycles", "deadline_misses", "skipped_cycles", "max_consecutive_misses", "miss_rate",
-               "lateness_sim_p99_s", "lateness_sim_max_s", "lateness_p99_s", "lateness_max_s", "exec_p99_s")
+               "lateness_sim_p99_s", "lateness_sim_max_s", "lateness_p99_s", "lateness_max_s", "exec_p99_s",
+               "late_feedback_cycles")
 
 
 def fault_reactions(nodes: dict[str, dict], ramp_cycles_allowed: float) -> str:
