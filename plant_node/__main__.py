@@ -1,4 +1,4 @@
-"""The plant node: integrates the landing and sends the speed, diagnostic and time frames.
+"""The plant node: the plant's frame cycle (plant_node/cycle.py) on the bus.
 
 Real time: each cycle is released on an absolute monotonic deadline; the plant integrates with
 the latest accepted torque feedback (held when it stops coming). Lock-step: the plant drives
@@ -34,6 +34,7 @@ from abs_hil.node.link import (
     overrun_limits,
 )
 from plant_node.brake_heat import brake_heat_signals
+from plant_node.cycle import CycleSchedule, PlantCycle
 from plant_node.inertial import InertialReference
 from plant_node.plant import make_plant
 from plant_node.states import AirGround, DiagStatus, LandingState, Region, region_of
@@ -60,179 +61,193 @@ def plant_feedback(key: str, time_scale: float) -> str:
     return "latest" if time_scale >= 1.0 else "answer"
 
 
-def run(scn, codec, args) -> dict:
-    frames = wheel_frames(scn)
-    feedbacks = frames.feedbacks     # single: one for every brake; per wheel: one per brake
-    per_wheel = frames.per_wheel
-    link = open_link("plant", scn, codec, (*feedbacks, *PEERS), args)
-    plant = make_plant(scn)
-    k_b = scn.controller.ablf.k_b     # k_c = lambda* + k_b of the surface under the wheel
-    steps, lockstep = scn.plant.steps_per_frame, scn.clock.mode == "lockstep"
-    # the brakes' heat at the DBC's cycle time (GenMsgCycleTime), in frame cycles
-    heat_every = max(1, round(codec.cycle_time_s("PLANT_BrakeHeat") / scn.plant.frame_period_s))
-    # controller.reference_speed inertial: the inertial reference's outputs, sampled at the control instants
-    # as the in-process landing does and sent when they change (PLANT_Inertial)
-    irs = InertialReference(scn.inertial) if scn.controller.reference_speed == "inertial" else None
-    control_every = round(scn.controller.period_s / scn.plant.frame_period_s)
-    irs_sent: tuple[float, float] | None = None
-    last_v = plant.outputs().aircraft_speed_mps
-    torque: float | list[float] = [0.0] * len(feedbacks) if per_wheel else 0.0
-    reason, k = "stopped", 0
-    holding = False    # actuator feedback timed out: the last torque is held and reported
-    hold_cycles = 0
-    answered = 0       # real time: the feedback count that says this cycle's answer has come
-    accepted = link.accepted
+class BusPort:
+    """The plant's cycle (plant_node/cycle.py) on the bus: its frames through the link's DBC encoders,
+    its release on the deadline clock (real time), and the torque feedback as the clock mode takes it:
+    lock-step, this cycle's answer of every brake; real time, clock.plant_feedback's (the latest at the
+    release, or this cycle's answer by clock.feedback_sample)."""
 
-    answered_each = [0] * len(feedbacks)     # per wheel: each brake's count
+    def __init__(self, scn, link: NodeLink, plant, frames) -> None:
+        self.scn, self.link, self.plant, self.frames = scn, link, plant, frames
+        self.feedbacks = frames.feedbacks     # single: one for every brake; per wheel: one per brake
+        self.per_wheel = frames.per_wheel
+        self.lockstep = scn.clock.mode == "lockstep"
+        self.period_s = scn.plant.frame_period_s
+        self.k_b = scn.controller.ablf.k_b     # k_c = lambda* + k_b of the surface under the wheel
+        self.clock: DeadlineClock | None = None      # real time: set once the peers are up
+        self.torque_nm: float | list[float] = [0.0] * len(self.feedbacks) if self.per_wheel else 0.0
+        self.holding = False    # actuator feedback timed out: the last torque is held and reported
+        self.hold_cycles = 0
+        # clock.plant_feedback latest: the torque is sampled at the release, from what the idle wait
+        # received, so the cycle never waits on the chain; answer: once this cycle's answer has come.
+        self.feedback = plant_feedback(scn.clock.plant_feedback, link.run.time_scale)
+        self.sample_at_release = not self.lockstep and self.feedback == "latest"
+        # latest: the releases after the first at which some brake's answer to the last cycle had not come
+        # (no new feedback since the release before), so that the plant integrated on one a cycle older than
+        # sim's latest loop: such a landing is no longer sim's, though no node missed a deadline
+        self.late_feedback = 0
+        self._seen = [0] * len(self.feedbacks)
+        self._answered = [0] * len(self.feedbacks)    # real time: the counts that say this cycle's answer came
+        accepted, names, answered = link.accepted, self.feedbacks, self._answered
 
-    if per_wheel:
-        def feedback_came() -> bool:    # every brake's answer
-            return all(accepted[n] >= a for n, a in zip(feedbacks, answered_each))
-    else:
         def feedback_came() -> bool:    # made once, not per cycle: the loop is the hot path
-            return accepted["ACTUATOR_Feedback"] >= answered
+            return all(accepted[n] >= a for n, a in zip(names, answered))
+        self._feedback_came = feedback_came
 
-    # clock.plant_feedback latest: the torque is sampled at the release, from what the idle wait
-    # received, so the cycle never waits on the chain; answer: once this cycle's answer has come.
-    feedback = plant_feedback(scn.clock.plant_feedback, link.run.time_scale)
-    sample_at_release = not lockstep and feedback == "latest"
-    # latest: the releases after the first at which some brake's answer to the last cycle had not come
-    # (no new feedback since the release before), so that the plant integrated on one a cycle older than
-    # sim's latest loop: such a landing is no longer sim's, though no node missed a deadline
-    late_feedback = 0
-    seen = [0] * len(feedbacks)
+    # -- the frames --
+    def send_time(self, out, state) -> None:
+        self.link.send("PLANT_SimTime", {"SIM_TIME": out.time_s, "LANDING_STATE": state})
 
-    def sample_feedback(torque):
-        """The newest accepted feedback's torque (held when feedback stops coming), and its E2E
-        timeout and hold counted, for the status and diagnostic frames; per wheel, every brake's."""
-        nonlocal holding, hold_cycles
-        link.resumed_s = clock.resumed_s
-        if per_wheel:
-            held = False
-            for i, name in enumerate(feedbacks):
-                fb = link.latest.get(name)
-                if fb is not None:
-                    torque[i] = fb.signals["TORQUE_MEAS"]
-                link.timed_out(name)
-                held = link.stale(name, scn.e2e.timeout_cycles) or held
-            holding = held
-            hold_cycles += holding
-            return torque
-        fb = link.latest.get("ACTUATOR_Feedback")
-        if fb is not None:
-            torque = fb.signals["TORQUE_MEAS"]
-        link.timed_out("ACTUATOR_Feedback")
-        holding = link.stale("ACTUATOR_Feedback", scn.e2e.timeout_cycles)
-        hold_cycles += holding
-        return torque
+    def send_inertial(self, sample) -> None:
+        self.link.send("PLANT_Inertial", {"GROUND_SPEED": sample[0], "ACCEL": sample[1]})
 
-    def send_diag(out, stopped: bool = False) -> None:
-        lam = plant.friction.lambda_star
-        region = Region.STOPPED if stopped else region_of(out.slip, lam, lam + k_b)
+    def send_heat(self) -> None:
+        self.link.send("PLANT_BrakeHeat", brake_heat_signals(self.plant.brake_temp_c, self.scn.brakes.hot_threshold_c))
+
+    def send_speeds(self, k: int, out) -> None:
+        if self.per_wheel:
+            self.link.send("PLANT_WheelSpeeds", speeds_signals(out.aircraft_speed_mps, self.plant.wheel_speeds(),
+                                                               out.weight_on_wheels, self.plant.brake_pedals(),
+                                                               self.frames.places))
+        else:
+            self.link.send("PLANT_Speeds", {"AIRCRAFT_SPEED": out.aircraft_speed_mps,
+                                            "WHEEL_SPEED": out.wheel_speed_radps,
+                                            "AIR_GROUND": AirGround.of(out.weight_on_wheels)})
+
+    def send_diag(self, out) -> None:
+        self._diag(out, stopped=False)
+        if self.per_wheel:
+            b = self.plant.body
+            self.link.send("PLANT_Body", {"LATERAL_OFFSET": b.lateral_offset_m, "HEADING": math.degrees(b.heading_rad)})
+
+    def _diag(self, out, stopped: bool) -> None:
+        link = self.link
+        lam = self.plant.friction.lambda_star
+        region = Region.STOPPED if stopped else region_of(out.slip, lam, lam + self.k_b)
         # Corrupt feedback since the last diagnostic frame: E2E_ERROR, unless the torque is held.
         rejected = False
-        for name in feedbacks:      # every one asked: "since the last frame"
+        for name in self.feedbacks:      # every one asked: "since the last frame"
             rejected = link.rejected_since_last(name) or rejected
-        status = (DiagStatus.FEEDBACK_TIMEOUT_HOLD if holding else DiagStatus.E2E_ERROR if rejected
+        status = (DiagStatus.FEEDBACK_TIMEOUT_HOLD if self.holding else DiagStatus.E2E_ERROR if rejected
                   else DiagStatus.OK)
         link.send("PLANT_Diag", {"SLIP": out.slip, "MU": out.mu, "DISTANCE": out.distance_m,
                                  "REGION": region, "STATUS": status})
 
-    def send_body() -> None:
-        b = plant.body
-        link.send("PLANT_Body", {"LATERAL_OFFSET": b.lateral_offset_m, "HEADING": math.degrees(b.heading_rad)})
+    def send_status(self) -> None:
+        self.link.send_status("PLANT_Status", NodeState.RUN)
 
+    def finish(self, out, landing_state) -> None:
+        for _ in range(3):   # repeated, so every peer sees the end even if one frame is lost
+            self.send_time(out, landing_state)
+            self._diag(out, stopped=out.stopped)
+            time.sleep(0.01)
+
+    # -- the clock and the torque --
+    def begin(self, out) -> None:
+        self.link.sim_time_s = out.time_s
+
+    def release(self, k: int) -> None:
+        if self.lockstep:
+            return
+        clock, link = self.clock, self.link
+        assert clock is not None
+        clock.wait(idle=link.idle)
+        if self.sample_at_release:
+            link.now_s = clock.sim_time_s()
+            self.torque_nm = self._sample()
+            counts = [link.accepted[n] for n in self.feedbacks]
+            self.late_feedback += k > 0 and any(c == s for c, s in zip(counts, self._seen))
+            self._seen = counts
+
+    def torque(self, k: int, out) -> float | list[float]:
+        link = self.link
+        if self.lockstep:
+            link.now_s = k * self.period_s
+            answers = []
+            for name in self.feedbacks:
+                fb = link.wait_frame(name, self.scn.clock.frame_timeout_s)
+                if fb is None:
+                    raise NodeFailure(f"lock-step: no {name} for cycle {k} within "
+                                      f"{self.scn.clock.frame_timeout_s} s", link.stats(exit_reason="peer lost"))
+                answers.append(fb.signals["TORQUE_MEAS"])
+            self.torque_nm = answers if self.per_wheel else answers[0]
+        elif not self.sample_at_release:
+            # Sample the feedback once this cycle's answer to the speeds has come, and at the
+            # latest late in the cycle (clock.feedback_sample), so that integrating t_k -> t_k+1
+            # ends before the next release. The actuator sends one feedback per cycle, so the
+            # sample is the same frame either way; taken as it comes, the integration has the
+            # rest of the period instead of its last 15 %. Receives while it waits (E2E ages
+            # from kernel timestamps).
+            clock = self.clock
+            assert clock is not None
+            self._answered[:] = [link.accepted[n] + 1 for n in self.feedbacks]
+            clock.pause_until(self.scn.clock.feedback_sample, idle=link.idle, done=self._feedback_came)
+            link.now_s = clock.sim_time_s() + self.scn.clock.feedback_sample * self.period_s
+            self.torque_nm = self._sample()
+        return self.torque_nm
+
+    def end_cycle(self, cycles_run: int) -> None:
+        if self.clock is not None:
+            self.clock.end_cycle()
+        self.link.cycles_run = cycles_run
+
+    def _sample(self) -> float | list[float]:
+        """The newest accepted feedback's torque (held when feedback stops coming), and its E2E
+        timeout and hold counted, for the status and diagnostic frames; per wheel, every brake's."""
+        link = self.link
+        link.resumed_s = self.clock.resumed_s if self.clock is not None else link.resumed_s
+        timeout_cycles = self.scn.e2e.timeout_cycles
+        if self.per_wheel:
+            torque = self.torque_nm
+            assert isinstance(torque, list)
+            held = False
+            for i, name in enumerate(self.feedbacks):
+                fb = link.latest.get(name)
+                if fb is not None:
+                    torque[i] = fb.signals["TORQUE_MEAS"]
+                link.timed_out(name)
+                held = link.stale(name, timeout_cycles) or held
+            self.holding = held
+            self.hold_cycles += held
+            return torque
+        fb = link.latest.get("ACTUATOR_Feedback")
+        torque_nm = fb.signals["TORQUE_MEAS"] if fb is not None else self.torque_nm
+        link.timed_out("ACTUATOR_Feedback")
+        self.holding = link.stale("ACTUATOR_Feedback", timeout_cycles)
+        self.hold_cycles += self.holding
+        return torque_nm
+
+
+def run(scn, codec, args) -> dict:
+    frames = wheel_frames(scn)
+    link = open_link("plant", scn, codec, (*frames.feedbacks, *PEERS), args)
+    plant = make_plant(scn)
+    # the brakes' heat at the DBC's cycle time (GenMsgCycleTime), in frame cycles
+    schedule = CycleSchedule(scn.plant.steps_per_frame, scn.plant.frame_period_s,
+                             control_every=round(scn.controller.period_s / scn.plant.frame_period_s),
+                             heat_every=max(1, round(codec.cycle_time_s("PLANT_BrakeHeat") / scn.plant.frame_period_s)),
+                             time_every=DIAG_EVERY_CYCLES, status_every=STATUS_EVERY_CYCLES)
+    # controller.reference_speed inertial: the inertial reference's outputs, sampled at the control instants
+    # as the in-process landing does and sent when they change (PLANT_Inertial)
+    irs = InertialReference(scn.inertial) if scn.controller.reference_speed == "inertial" else None
+    cycle = PlantCycle(plant, schedule, scn.plant.max_time_s, irs)
+    port = BusPort(scn, link, plant, frames)
+    reason = "stopped"
     try:
         wait_for_peers(link, scn.clock.startup_timeout_s)
         link.freeze_memory()
         clock = DeadlineClock(scn.plant.frame_period_s, link.lateness, link.run, limits=overrun_limits(scn),
                               node="plant", landing_time=lambda: link.sim_time_s)
-        period = scn.plant.frame_period_s
-        if not lockstep:    # the landing's t = 0 is a release ahead, after a few uncounted cycles
+        if port.lockstep:
+            link.begin_cycles()
+        else:   # the landing's t = 0 is a release ahead, after a few uncounted cycles
             clock.start(scn.clock.warmup_cycles, scn.clock.start_lead_periods, idle=link.idle)
-        link.begin_cycles()
-        while True:
-            out = plant.outputs()
-            link.sim_time_s = out.time_s
-            if out.stopped or out.time_s >= scn.plant.max_time_s or k == args.cycles:
-                if k == args.cycles:
-                    reason = "cycle limit"
-                elif not out.stopped:
-                    reason = f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s"
-                final = LandingState.STOPPED if out.stopped else LandingState.ABORTED
-                for _ in range(3):   # repeated, so every peer sees the end even if one frame is lost
-                    link.send("PLANT_SimTime", {"SIM_TIME": out.time_s, "LANDING_STATE": final})
-                    send_diag(out, stopped=out.stopped)
-                    time.sleep(0.01)
-                break
-            # Time first: a log reader dates each speed frame from the PLANT_SimTime before it. Sent
-            # before the release (the cycle's time is known once the last cycle has integrated), so
-            # that the speeds, which the controller samples a quarter period after the release, are
-            # the release's first frame: behind the time frame they missed it now and then at 1.0.
-            if k % DIAG_EVERY_CYCLES == 0:
-                link.send("PLANT_SimTime", {"SIM_TIME": out.time_s, "LANDING_STATE": LandingState.BRAKING})
-            if irs is not None:     # before the release too: the controller has it with the speeds
-                accel = (out.aircraft_speed_mps - last_v) / period     # over the last frame, as sim
-                last_v = out.aircraft_speed_mps
-                if k % control_every == 0:
-                    sample = irs.sample(out.time_s, out.aircraft_speed_mps, accel)
-                    if sample != irs_sent:
-                        link.send("PLANT_Inertial", {"GROUND_SPEED": sample[0], "ACCEL": sample[1]})
-                        irs_sent = sample
-            if k % heat_every == heat_every // 2:   # before the release too, and apart from the time frames
-                link.send("PLANT_BrakeHeat", brake_heat_signals(plant.brake_temp_c, scn.brakes.hot_threshold_c))
-            if not lockstep:
-                clock.wait(idle=link.idle)
-                if sample_at_release:
-                    link.now_s = clock.sim_time_s()
-                    torque = sample_feedback(torque)
-                    counts = [accepted[n] for n in feedbacks]
-                    late_feedback += k > 0 and any(c == s for c, s in zip(counts, seen))
-                    seen = counts
-            if per_wheel:
-                link.send("PLANT_WheelSpeeds", speeds_signals(out.aircraft_speed_mps, plant.wheel_speeds(),
-                                                              out.weight_on_wheels, plant.brake_pedals(),
-                                                              frames.places))
-            else:
-                link.send("PLANT_Speeds", {"AIRCRAFT_SPEED": out.aircraft_speed_mps,
-                                           "WHEEL_SPEED": out.wheel_speed_radps,
-                                           "AIR_GROUND": AirGround.of(out.weight_on_wheels)})
-            if k % DIAG_EVERY_CYCLES == 0:
-                send_diag(out)
-                if per_wheel:
-                    send_body()
-            if k % STATUS_EVERY_CYCLES == 0:
-                link.send_status("PLANT_Status", NodeState.RUN)
-
-            if lockstep:
-                link.now_s = k * period
-                answers = []
-                for name in feedbacks:
-                    fb = link.wait_frame(name, scn.clock.frame_timeout_s)
-                    if fb is None:
-                        raise NodeFailure(f"lock-step: no {name} for cycle {k} within "
-                                          f"{scn.clock.frame_timeout_s} s", link.stats(exit_reason="peer lost"))
-                    answers.append(fb.signals["TORQUE_MEAS"])
-                torque = answers if per_wheel else answers[0]
-            elif not sample_at_release:
-                # Sample the feedback once this cycle's answer to the speeds has come, and at the
-                # latest late in the cycle (clock.feedback_sample), so that integrating t_k -> t_k+1
-                # ends before the next release. The actuator sends one feedback per cycle, so the
-                # sample is the same frame either way; taken as it comes, the integration has the
-                # rest of the period instead of its last 15 %. Receives while it waits (E2E ages
-                # from kernel timestamps).
-                if per_wheel:
-                    answered_each[:] = [accepted[n] + 1 for n in feedbacks]
-                else:
-                    answered = accepted["ACTUATOR_Feedback"] + 1
-                clock.pause_until(scn.clock.feedback_sample, idle=link.idle, done=feedback_came)
-                link.now_s = clock.sim_time_s() + scn.clock.feedback_sample * period
-                torque = sample_feedback(torque)
-            plant.advance(torque, steps)
-            if not lockstep:
-                clock.end_cycle()
-            k += 1
-            link.cycles_run = k
+            link.begin_cycles()
+            port.clock = clock
+        out, ended = cycle.run(port, max_cycles=args.cycles)
+        reason = {"stopped": "stopped", "cycle limit": "cycle limit"}.get(
+            ended, f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s")
+        port.finish(out, LandingState.STOPPED if out.stopped else LandingState.ABORTED)
     except Stop:
         reason = "signal"
     except Overrun as exc:
@@ -245,8 +260,8 @@ def run(scn, codec, args) -> dict:
     out = plant.outputs()
     # (loop_wall_per_cycle_s, from link.stats, is what `clock.time_scale: auto` measures in lock-step)
     stats = link.stats(exit_reason=reason, sim_time_s=out.time_s, stop_distance_m=out.distance_m,
-                       feedback_hold_cycles=hold_cycles, plant_feedback="lockstep" if lockstep else feedback,
-                       late_feedback_cycles=late_feedback)
+                       feedback_hold_cycles=port.hold_cycles, late_feedback_cycles=port.late_feedback,
+                       plant_feedback="lockstep" if port.lockstep else port.feedback)
     if reason == "overrun":
         raise RealtimeNotHeld(overrun, stats)
     return stats

@@ -1,15 +1,13 @@
 """The in-process landing: plant, controller and actuator with the rig's discrete timing.
 
-One frame cycle k (t_k = k * plant.frame_period_s), the same order the bus imposes:
+The plant's frame cycle is plant_node/cycle.py's, the one the plant node runs on the bus; here its port
+(`_InProcess`) hands the frames the controller and the actuator read to them in the same process:
   1. the plant reports V and w at t_k (the speed frame);
   2. the controller, every controller.period_s, turns them into a torque reference (held between);
   3. the actuator reports its measured torque at t_k and then advances to t_k+1 with that reference;
   4. the plant integrates t_k -> t_k+1 at dt_s with the measured torque held.
-With controller.channels single the controller and the actuator give one torque, which acts on every
-braked wheel, from the slowest wheel that the plant reports (plant_node/plant.py, docs/aircraft.md);
-individual or paired, every wheel's speed goes to its channel (controller_node/channels.py) and every
-wheel has its own brake (actuator_node/brakes.py). The trace adds the body's lateral state and every
-wheel's figures, its channel's command among them.
+Directly, or through the DBC's encoding (`_Wire`): the bus's one difference, so that lock step over a
+bus equals this landing exactly.
 """
 
 from __future__ import annotations
@@ -28,14 +26,16 @@ from abs_hil.config.scenario import Scenario
 from abs_hil.exit_status import ExitStatus
 from abs_hil.node.link import MAX_TIME_REACHED
 from actuator_node.brakes import Brakes
-from actuator_node.model import make_actuator
+from actuator_node.model import ActuatorFeedback, make_actuator
+from controller_node.ablf import ControlOutput
 from controller_node.autobrake import autobrake_mode_code
 from controller_node.channels import Channels
 from controller_node.law import make_controller
 from controller_node.reference_speed import InertialInput, WheelsReference, released_output
 from controller_node.sensors import WheelNoise, without_noise
+from plant_node.cycle import CycleSchedule, PlantCycle
 from plant_node.inertial import InertialReference
-from plant_node.plant import make_plant
+from plant_node.plant import Plant, make_plant
 from plant_node.states import AirGround
 
 
@@ -68,143 +68,204 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     revert to the wheels' reference, and the single channel's antiskid goes inoperative."""
     if inertial_lost_s is not None and inertial_lost_s <= 0.0:
         raise ValueError("inertial_lost_s: the inertial reference must have given a sample first: > 0")
+    if scn.controller.reference_speed == "wheels" and codec is not None and scn.controller.channels == "single":
+        raise ValueError("the controller node has no wheels' reference: controller.reference_speed measured or "
+                         "inertial")
     wire = _Wire(codec, int(autobrake_mode_code(scn.controller))) if codec is not None else None
     plant = make_plant(scn)
     cycle_s = scn.plant.frame_period_s
-    count = len(plant.places)
-    per_wheel = scn.controller.channels != "single"
-    if per_wheel:
-        channels = Channels(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s, plant.places)
-        brakes = Brakes(scn.actuator, cycle_s, count)
-    else:
-        single = scn.controller
-        noise = None        # reference_speed wheels: the sensors' noise in front of the reference and the channel
-        if single.reference_speed == "wheels" and single.sensors.wheel_speed_noise_sd_radps > 0.0:
-            noise, single = WheelNoise(single.sensors), without_noise(single)
-        controller = make_controller(single, scn.plant.stop_speed_mps, scn.controller.period_s)
-        actuator = make_actuator(scn.actuator, cycle_s)
-    control_every = round(scn.controller.period_s / cycle_s)
-    if scn.controller.reference_speed == "wheels" and wire is not None and not per_wheel:
-        raise ValueError("the controller node has no wheels' reference: controller.reference_speed measured or "
-                         "inertial")
-    # reference_speed wheels with the single channel: the reference from every wheel, no scheduled release
-    # (it would release every brake at once; the laws single takes release by their own cycles)
-    wheels_ref = (WheelsReference(scn.controller.wheels_reference, scn.controller.model, scn.controller.period_s,
-                                  [tuple(range(count))], count, scheduled=False)
-                  if scn.controller.reference_speed == "wheels" and not per_wheel else None)
+    schedule = CycleSchedule(scn.plant.steps_per_frame, cycle_s, round(scn.controller.period_s / cycle_s),
+                             heat_every=None)       # no peer of the plant in process reads its heat frame
     irs = InertialReference(scn.inertial) if scn.controller.reference_speed == "inertial" else None
-    inertial = (InertialInput(scn.controller.inertial_fusion_gain_per_s, scn.controller.period_s,
-                              scn.controller.inertial_timeout_s) if irs else None)
-    irs_sent: tuple[float, float] | None = None      # the plant sends a sample that differs from the last
-    irs_held: tuple[float, float] | None = None      # the newest the controller has received
-    last_v = plant.outputs().aircraft_speed_mps     # the acceleration the inertial reference measures
-    accel_mps2 = 0.0
-    steps = scn.plant.steps_per_frame
-    rows = []
-    extras = []         # the aircraft on its gear: BODY_COLUMNS, then each wheel's, then its channel's
-    k = 0
-    command = None
-    commands: list = []
-    fb = None
-    reason = "stopped"
-    slip_ref = 0.0
-    delayed = (feedback or scn.clock.plant_feedback) == "latest"
-    held_nm: float | list[float] = 0.0     # latest: the torque of the previous cycle's answer
-    reported = 0        # per wheel: the slowest wheel, whose channel the one-wheel columns show
-    while True:
-        out = plant.outputs()
-        if out.stopped or out.time_s >= scn.plant.max_time_s:
-            if not out.stopped:
-                reason = f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s"
-            # The stop instant closes the trace with the torque that was acting.
-            rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
-                         command.torque_ref_nm if command else 0.0, fb.torque_nm if fb else 0.0,
-                         fb.pressure_pa if fb else 0.0, fb.motor_current_a if fb else 0.0, out.distance_m,
-                         int(command.mode) if command else 0, 1, slip_ref, command.autobrake_state if command else 0))
-            extras.append(plant.gear_row() + _channel_row(commands or [command] * count))
-            break
-        if irs is not None:
-            accel_mps2 = (out.aircraft_speed_mps - last_v) / cycle_s        # over the last frame
-            last_v = out.aircraft_speed_mps
-        if k % control_every == 0:
-            v_ref = out.aircraft_speed_mps
-            if irs is not None and inertial is not None:
-                sample = irs.sample(out.time_s, out.aircraft_speed_mps, accel_mps2)
-                fresh = sample != irs_sent
-                irs_sent = sample
-                if inertial_lost_s is not None and out.time_s >= inertial_lost_s - 1e-9:
-                    fresh = False
-                elif fresh:
-                    irs_held = sample if wire is None else wire.inertial(sample)
-                fused = inertial.update(irs_held, fresh)
-                if fused is None:       # failed: the wheels' reference from the last fused value on, or
-                    from_mps = inertial.reference_mps       # the single channel's antiskid inoperative
-                    assert from_mps is not None     # inertial_lost_s > 0: the first sample came
-                    if per_wheel:
-                        channels.revert_to_wheels(from_mps)
-                    else:
-                        controller.fail_reference()
-                    v_ref = from_mps        # as the controller node has it: the last fused value
+    port = _InProcess(scn, plant, wire, (feedback or scn.clock.plant_feedback) == "latest", sensed, sensed_wheels,
+                      inertial_lost_s)
+    out, ended = PlantCycle(plant, schedule, scn.plant.max_time_s, irs).run(port)
+    reason = "stopped" if out.stopped else f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s"
+    port.close(out)
+    return Landing(port.trace(), out.stopped, reason, port.inertial.failed_at_s if port.inertial is not None else None)
+
+
+class _InProcess:
+    """The plant's cycle in one process (a PlantPort): the controller steps on the speeds as their frame
+    would reach it, every controller.period_s (held between), and the actuator answers its reference
+    at t_k; directly, or (`wire`) through the DBC's encoding. Every cycle adds a row to the trace.
+
+    With controller.channels single the controller and the actuator give one torque, which acts on every
+    braked wheel, from the slowest wheel that the plant reports (plant_node/plant.py, docs/aircraft.md);
+    individual or paired, every wheel's speed goes to its channel (controller_node/channels.py) and every
+    wheel has its own brake (actuator_node/brakes.py). The trace adds the body's lateral state and every
+    wheel's figures, its channel's command among them."""
+
+    def __init__(self, scn: Scenario, plant: Plant, wire: "_Wire | None", delayed: bool,
+                 sensed: Callable[[float, float, float], tuple[float, float]] | None,
+                 sensed_wheels: Sequence[int] | None, inertial_lost_s: float | None) -> None:
+        self.plant, self.wire, self.delayed = plant, wire, delayed
+        self.sensed, self.sensed_wheels, self.inertial_lost_s = sensed, sensed_wheels, inertial_lost_s
+        cycle_s = scn.plant.frame_period_s
+        self.count = count = len(plant.places)
+        self.per_wheel = scn.controller.channels != "single"
+        self.control_every = round(scn.controller.period_s / cycle_s)
+        self.noise: WheelNoise | None = None
+        if self.per_wheel:
+            self.channels = Channels(scn.controller, scn.plant.stop_speed_mps, scn.controller.period_s, plant.places)
+            self.brakes = Brakes(scn.actuator, cycle_s, count)
+        else:
+            single = scn.controller
+            # reference_speed wheels: the sensors' noise in front of the reference and the channel
+            if single.reference_speed == "wheels" and single.sensors.wheel_speed_noise_sd_radps > 0.0:
+                self.noise, single = WheelNoise(single.sensors), without_noise(single)
+            self.controller = make_controller(single, scn.plant.stop_speed_mps, scn.controller.period_s)
+            self.actuator = make_actuator(scn.actuator, cycle_s)
+        # reference_speed wheels with the single channel: the reference from every wheel, no scheduled release
+        # (it would release every brake at once; the laws single takes release by their own cycles)
+        self.wheels_ref = (WheelsReference(scn.controller.wheels_reference, scn.controller.model,
+                                           scn.controller.period_s, [tuple(range(count))], count, scheduled=False)
+                           if scn.controller.reference_speed == "wheels" and not self.per_wheel else None)
+        self.inertial = (InertialInput(scn.controller.inertial_fusion_gain_per_s, scn.controller.period_s,
+                                       scn.controller.inertial_timeout_s)
+                         if scn.controller.reference_speed == "inertial" else None)
+        self.irs_held: tuple[float, float] | None = None      # the newest the controller has received
+        self.irs_fresh = False
+        self.time_s = 0.0
+        self.v_ref = 0.0        # the reference speed of the last control sample (REF_SPEED per wheel)
+        self.command: ControlOutput | None = None
+        self.commands: list[ControlOutput] = []
+        self.fb: ActuatorFeedback | None = None
+        self.slip_ref = 0.0
+        self.answer: float | list[float] = 0.0
+        self.held_nm: float | list[float] = 0.0     # latest: the torque of the previous cycle's answer
+        self.reported = 0        # per wheel: the slowest wheel, whose channel the one-wheel columns show
+        self.rows: list[tuple] = []
+        self.extras: list[list[float]] = []   # the aircraft on its gear: BODY_COLUMNS, then each wheel's and channel's
+
+    # -- the frames no peer in process reads --
+    def begin(self, out) -> None:
+        self.time_s = out.time_s
+
+    def send_time(self, out, state) -> None:
+        pass
+
+    def send_heat(self) -> None:
+        pass
+
+    def release(self, k: int) -> None:
+        pass
+
+    def send_diag(self, out) -> None:
+        pass
+
+    def send_status(self) -> None:
+        pass
+
+    def end_cycle(self, cycles_run: int) -> None:
+        pass
+
+    # -- the controller's inputs --
+    def send_inertial(self, sample: tuple[float, float]) -> None:
+        if self.inertial_lost_s is not None and self.time_s >= self.inertial_lost_s - 1e-9:
+            return
+        self.irs_held = sample if self.wire is None else self.wire.inertial(sample)
+        self.irs_fresh = True
+
+    def send_speeds(self, k: int, out) -> None:
+        if k % self.control_every != 0:
+            return
+        plant, wire, sensed = self.plant, self.wire, self.sensed
+        v_ref = out.aircraft_speed_mps
+        inertial = self.inertial
+        if inertial is not None:
+            fused = inertial.update(self.irs_held, self.irs_fresh)
+            self.irs_fresh = False
+            if fused is None:       # failed: the wheels' reference from the last fused value on, or
+                from_mps = inertial.reference_mps       # the single channel's antiskid inoperative
+                assert from_mps is not None     # inertial_lost_s > 0: the first sample came
+                if self.per_wheel:
+                    self.channels.revert_to_wheels(from_mps)
                 else:
-                    v_ref = fused
-            if per_wheel:
-                speeds, pedals, wow = plant.wheel_speeds(), plant.brake_pedals(), out.weight_on_wheels
-                if wire is not None:
-                    v_bus, speeds, pedals, wow = wire.wheel_speeds(out, speeds, pedals, plant.places)
-                    v_ref = v_ref if irs is not None else v_bus
-                if sensed is not None:      # the fault on these wheels' sensors
-                    speeds = [sensed(out.time_s, out.aircraft_speed_mps, w)[1]
-                              if sensed_wheels is None or i + 1 in sensed_wheels else w for i, w in enumerate(speeds)]
-                commands = channels.step(v_ref, speeds, pedals=pedals, weight_on_wheels=wow)
-                reported = min(range(count), key=speeds.__getitem__)
-                command = commands[reported]
+                    self.controller.fail_reference()
+                v_ref = from_mps        # as the controller node has it: the last fused value
             else:
-                v, w, wow = (v_ref, out.wheel_speed_radps, out.weight_on_wheels) if wire is None else wire.speeds(out)
-                if wire is not None and irs is not None:
-                    v = v_ref
-                if sensed is not None:
-                    v, w = sensed(out.time_s, v, w)
-                release = None
-                if wheels_ref is not None:
-                    # every wheel; under a sensor fault, the one sensor the single channel has
-                    speeds = plant.wheel_speeds() if sensed is None else [w] * count
-                    if noise is not None:
-                        speeds = noise.apply(speeds)
-                        w = min(speeds)     # select-low, as the plant's one wheel speed
-                    v, release = wheels_ref.update(speeds)
-                command = controller.step(v, w, weight_on_wheels=wow)
-                if wheels_ref is not None:
-                    held = released_output(command) if release is not None else None
-                    command = held or command
-                    wheels_ref.commit([command] * count, held is not None)
-            if command.slip_ref > 0.0:      # ABLF's own sample; held, as the controller node does
-                slip_ref = command.slip_ref
+                v_ref = fused
+        if self.per_wheel:
+            speeds, pedals, wow = plant.wheel_speeds(), plant.brake_pedals(), out.weight_on_wheels
+            if wire is not None:
+                v_bus, speeds, pedals, wow = wire.wheel_speeds(out, speeds, pedals, plant.places)
+                v_ref = v_ref if inertial is not None else v_bus
+            if sensed is not None:      # the fault on these wheels' sensors
+                speeds = [sensed(out.time_s, out.aircraft_speed_mps, w)[1]
+                          if self.sensed_wheels is None or i + 1 in self.sensed_wheels else w
+                          for i, w in enumerate(speeds)]
+            self.commands = self.channels.step(v_ref, speeds, pedals=pedals, weight_on_wheels=wow)
+            self.reported = min(range(self.count), key=speeds.__getitem__)
+            command = self.commands[self.reported]
+        else:
+            v, w, wow = (v_ref, out.wheel_speed_radps, out.weight_on_wheels) if wire is None else wire.speeds(out)
+            if wire is not None and inertial is not None:
+                v = v_ref
+            if sensed is not None:
+                v, w = sensed(out.time_s, v, w)
+            release = None
+            wheels_ref = self.wheels_ref
+            if wheels_ref is not None:
+                # every wheel; under a sensor fault, the one sensor the single channel has
+                speeds = plant.wheel_speeds() if sensed is None else [w] * self.count
+                if self.noise is not None:
+                    speeds = self.noise.apply(speeds)
+                    w = min(speeds)     # select-low, as the plant's one wheel speed
+                v, release = wheels_ref.update(speeds)
+            command = self.controller.step(v, w, weight_on_wheels=wow)
+            if wheels_ref is not None:
+                held = released_output(command) if release is not None else None
+                command = held or command
+                wheels_ref.commit([command] * self.count, held is not None)
+        if command.slip_ref > 0.0:      # ABLF's own sample; held, as the controller node does
+            self.slip_ref = command.slip_ref
+        self.command, self.v_ref = command, v_ref
+
+    # -- the actuator's answer, and the trace --
+    def torque(self, k: int, out) -> float | list[float]:
+        command, wire = self.command, self.wire
         assert command is not None       # cycle 0 is a control sample
-        if per_wheel:
-            refs = [c.torque_ref_nm for c in commands] if wire is None else wire.torque_refs(commands, v_ref)
-            fbs = brakes.step(refs)
-            fb = fbs[reported]
+        if self.per_wheel:
+            commands = self.commands
+            refs = ([c.torque_ref_nm for c in commands] if wire is None
+                    else wire.torque_refs(commands, self.v_ref))
+            fbs = self.brakes.step(refs)
+            fb = fbs[self.reported]
             answer: float | list[float] = ([f.torque_nm for f in fbs] if wire is None else
                                            [wire.torque_meas(f, i + 1) for i, f in enumerate(fbs)])
         else:
-            fb = actuator.step(command.torque_ref_nm if wire is None else wire.torque_ref(command))
+            fb = self.actuator.step(command.torque_ref_nm if wire is None else wire.torque_ref(command))
             answer = fb.torque_nm if wire is None else wire.torque_meas(fb)
-        rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
-                     command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, out.distance_m,
-                     int(command.mode), 1, slip_ref, command.autobrake_state))
-        extras.append(plant.gear_row() + _channel_row(commands or [command] * count))
-        if delayed:
-            answer, held_nm = held_nm, answer
-            if per_wheel and not isinstance(answer, list):      # none before the first answer
-                answer = [answer] * count
-        plant.advance(answer, steps)
-        k += 1
-    data = np.array(rows, dtype=float)
-    trace = {name: data[:, i] for i, name in enumerate(TRACE_COLUMNS)}
-    gear = np.array(extras, dtype=float)
-    names = BODY_COLUMNS + wheel_columns(count) + channel_columns(count)
-    trace.update({name: gear[:, i] for i, name in enumerate(names)})
-    return Landing(trace, out.stopped, reason, inertial.failed_at_s if inertial is not None else None)
+        self.fb = fb
+        self._row(out, command.torque_ref_nm, fb.torque_nm, fb.pressure_pa, fb.motor_current_a, int(command.mode), 1,
+                  command.autobrake_state)
+        if self.delayed:
+            answer, self.held_nm = self.held_nm, answer
+            if self.per_wheel and not isinstance(answer, list):      # none before the first answer
+                answer = [answer] * self.count
+        return answer
+
+    def close(self, out) -> None:
+        """The stop instant closes the trace with the torque that was acting."""
+        command, fb = self.command, self.fb
+        self._row(out, command.torque_ref_nm if command else 0.0, fb.torque_nm if fb else 0.0,
+                  fb.pressure_pa if fb else 0.0, fb.motor_current_a if fb else 0.0, int(command.mode) if command else 0,
+                  1, command.autobrake_state if command else 0)
+
+    def trace(self) -> dict:
+        data = np.array(self.rows, dtype=float)
+        trace = {name: data[:, i] for i, name in enumerate(TRACE_COLUMNS)}
+        gear = np.array(self.extras, dtype=float)
+        names = BODY_COLUMNS + wheel_columns(self.count) + channel_columns(self.count)
+        trace.update({name: gear[:, i] for i, name in enumerate(names)})
+        return trace
+
+    def _row(self, out, torque_ref_nm, torque_nm, pressure_pa, current_a, mode, valid, autobrake_state) -> None:
+        self.rows.append((out.time_s, out.aircraft_speed_mps, out.wheel_ground_speed_mps, out.slip, out.mu,
+                          torque_ref_nm, torque_nm, pressure_pa, current_a, out.distance_m, mode, valid, self.slip_ref,
+                          autobrake_state))
+        self.extras.append(self.plant.gear_row() + _channel_row(self.commands or [self.command] * self.count))
 
 
 def _channel_row(commands: list) -> list[float]:
