@@ -105,9 +105,11 @@ bench: $(STAMP)
 keys: $(STAMP)
 	$(PY) -m abs_hil.generated_docs
 
-## docs: regenerate the committed results from runs on this machine, each stamped with commit, machine
-## and date: docs/paper (make compare), docs/faults.md (make faults), docs/cycle-cost.md (cycle cost);
-## and docs/surfaces (the friction curves, computed)
+## docs: regenerate every committed result from runs on this machine at one commit, each stamped with
+## commit, machine and date: docs/surfaces (computed), docs/paper (compare), docs/cycle-cost.md,
+## docs/runways (make runways), docs/campaigns/robustness (make campaign), bench/ (make bench),
+## docs/faults.md (make faults), then docs/sim/sim.json and docs/results.md from them
+## (abs_hil/rig/results_page.py). Hours: the fault matrix and the runways run in the UML guest.
 DOCS_RUNS := runs/docs
 docs: $(STAMP)
 	rm -rf $(DOCS_RUNS) && mkdir -p $(DOCS_RUNS)
@@ -117,5 +119,9 @@ docs: $(STAMP)
 	cp -r $(DOCS_RUNS)/compare/report.md $(DOCS_RUNS)/compare/report.json $(DOCS_RUNS)/compare/figures docs/paper/
 	scripts/vcan_exec.sh $(PY) scripts/cycle_cost.py $(DOCS_RUNS)/cycle-cost
 	cp $(DOCS_RUNS)/cycle-cost/cycle_cost.md docs/cycle-cost.md
+	$(MAKE) runways SET=
+	$(MAKE) campaign
+	$(MAKE) bench
 	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil faults $(SCENARIO) --out $(DOCS_RUNS)/faults $(SET)
 	cp $(DOCS_RUNS)/faults/faults.md docs/faults.md
+	$(PY) -m abs_hil.rig.results_page --sim

@@ -264,3 +264,25 @@ def test_a_bare_status_is_found(source):
 def test_named_statuses_and_other_numbers_pass():
     assert bare_statuses("def f():\n    return ExitStatus.OK\n\ndef g():\n    return 0.0, n + 1\n"
                          "x = [1, 2]\nreason, code = 'stopped', ExitStatus.OK\n") == []
+
+
+# -- docs/results.md (abs_hil/rig/results_page.py, `make docs`) ----------------------------------
+def test_the_results_page_is_what_the_committed_runs_give():
+    from abs_hil.rig.results_page import PAGE, render
+    page = (ROOT / PAGE).read_text()
+    assert page == render(ROOT), ("docs/results.md differs from the committed runs it is made from: "
+                                  "python -m abs_hil.rig.results_page")
+
+
+def test_the_results_pages_sim_landings_are_todays(paper_summary):
+    """docs/sim/sim.json's paper landing is today's `sim`: a change that moves the landing fails here
+    until the page's landings are landed again (python -m abs_hil.rig.results_page --sim)."""
+    import json
+
+    from abs_hil.rig.results_page import SIM_JSON, SIM_LANDINGS
+    sim = json.loads((ROOT / SIM_JSON).read_text())
+    assert sorted(sim["landings"]) == sorted(key for key, *_ in SIM_LANDINGS)
+    bldc = sim["landings"]["bldc"]
+    assert bldc["stop_time_s"] == paper_summary["stop_time_s"]
+    assert bldc["stop_distance_m"] == paper_summary["stop_distance_m"]
+    assert bldc["max_slip_after_1s"] == paper_summary["max_slip_after_1s"]
