@@ -282,6 +282,14 @@ def test_a_burst_at_one_holds_within_both_bounds_and_says_the_worst_node_when_no
     missing["plant"]["miss_rate"] = 0.0011                                        # 1.1x its limit, p99 2.4x
     held, what = realtime_burst_verdict(missing, 1e-3, 0.001, 0.2)
     assert not held and what == "the plant node woke 479 us late at p99 (limit 200 us) (and 1 more over a limit)"
+    # releases whose feedback had not come (clock.plant_feedback latest) count against the misses' share
+    stale = dict(ok, plant={"miss_rate": 0.0, "lateness_p99_s": 80e-6, "cycles": 2000, "late_feedback_cycles": 3})
+    held, what = realtime_burst_verdict(stale, 1e-3, 0.001, 0.2)
+    assert not held and what == "the plant node's feedback came after its release at 0.15 % of its cycles (limit 0.1 %)"
+    stale["plant"]["late_feedback_cycles"] = 1
+    held, what = realtime_burst_verdict(stale, 1e-3, 0.001, 0.2)
+    assert held and what == ("misses at most 0 % per node, p99 lateness at most 80 us, late feedback at 0.05 % of "
+                             "the plant's cycles")
 
 
 def test_auto_keeps_one_where_the_burst_at_one_held_and_says_why_not_where_it_did_not(monkeypatch, tmp_path):

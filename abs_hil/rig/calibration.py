@@ -156,13 +156,22 @@ def _burst(scn: Scenario, work_dir: Path, sets: list[str], cycles: int, time_sca
 def realtime_burst_verdict(nodes: dict[str, dict], period_s: float, max_miss_rate: float,
                            max_p99_lateness_periods: float) -> tuple[bool, str]:
     """Whether a real-time burst held within the bounds, and the figures that say so (the worst
-    excess over a bound when it did not). `period_s`: the wall period (the simulated one / scale)."""
+    excess over a bound when it did not). `period_s`: the wall period (the simulated one / scale).
+    The plant's releases that found the last cycle's answer not yet come (`late_feedback_cycles`, at
+    clock.plant_feedback latest) count against the same share as a missed deadline: either way the
+    plant integrated on a torque a cycle older than sim's loop, and the landing is no longer sim's."""
     worst = []
+    late_share = 0.0
     for n, st in sorted(nodes.items()):
         miss, p99 = float(st.get("miss_rate") or 0.0), float(st.get("lateness_p99_s") or 0.0)
         if miss > max_miss_rate:
             worst.append((miss / max_miss_rate, f"the {n} node missed {miss * 100:.2g} % of its deadlines "
                                                 f"(limit {max_miss_rate * 100:.2g} %)"))
+        late = float(st.get("late_feedback_cycles") or 0) / max(1, int(st.get("cycles") or 0))
+        late_share = max(late_share, late)
+        if late > max_miss_rate:
+            worst.append((late / max_miss_rate, f"the {n} node's feedback came after its release at {late * 100:.2g} "
+                                                f"% of its cycles (limit {max_miss_rate * 100:.2g} %)"))
         if p99 > max_p99_lateness_periods * period_s:
             worst.append((p99 / (max_p99_lateness_periods * period_s),
                           f"the {n} node woke {p99 * 1e6:.0f} us late at p99 (limit "
@@ -173,7 +182,8 @@ def realtime_burst_verdict(nodes: dict[str, dict], period_s: float, max_miss_rat
         return False, worst[0][1] + more
     misses = max(float(st.get("miss_rate") or 0.0) for st in nodes.values())
     p99 = max(float(st.get("lateness_p99_s") or 0.0) for st in nodes.values())
-    return True, f"misses at most {misses * 100:.2g} % per node, p99 lateness at most {p99 * 1e6:.0f} us"
+    late = f", late feedback at {late_share * 100:.2g} % of the plant's cycles" if late_share else ""
+    return True, f"misses at most {misses * 100:.2g} % per node, p99 lateness at most {p99 * 1e6:.0f} us{late}"
 
 
 def _why_not_one(scaled: TimeScale, why: str) -> TimeScale:
