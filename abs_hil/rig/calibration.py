@@ -182,8 +182,8 @@ def realtime_burst_verdict(nodes: dict[str, dict], period_s: float, max_miss_rat
         return False, worst[0][1] + more
     misses = max(float(st.get("miss_rate") or 0.0) for st in nodes.values())
     p99 = max(float(st.get("lateness_p99_s") or 0.0) for st in nodes.values())
-    late = f", late feedback at {late_share * 100:.2g} % of the plant's cycles" if late_share else ""
-    return True, f"misses at most {misses * 100:.2g} % per node, p99 lateness at most {p99 * 1e6:.0f} us{late}"
+    stale = f", late feedback at {late_share * 100:.2g} % of the plant's cycles" if late_share else ""
+    return True, f"misses at most {misses * 100:.2g} % per node, p99 lateness at most {p99 * 1e6:.0f} us{stale}"
 
 
 def _why_not_one(scaled: TimeScale, why: str) -> TimeScale:
