@@ -11,7 +11,7 @@ PYTEST_ARGS ?=
 # --dist loadgroup: tests of one xdist_group share a worker, and so a module fixture (one batch of landings).
 UNIT_JOBS ?= auto
 # The guest's time bound (scripts/vcan_exec.sh, default 1800 s) for the long runs: the fault matrix
-# alone takes about 50 min at the time scales these machines hold (0.1-0.2).
+# took about 50 min in one guest at the time scales these machines hold (0.1-0.2).
 LONG_GUEST := ABS_HIL_UML_TIMEOUT_S=$${ABS_HIL_UML_TIMEOUT_S:-10800}
 
 .PHONY: venv test lint unit native integration sim hil compare runways shell clean faults bench docs campaign keys
@@ -85,9 +85,19 @@ campaign: $(STAMP)
 		docs/campaigns/robustness/ && \
 	cp $(CAMPAIGN_RUN)/replay/replay.md $(CAMPAIGN_RUN)/replay/replay.json docs/campaigns/robustness/replay/; exit $$rc
 
-## faults: the fault-injection matrix over vcan0 with ABLF (writes faults.md / faults.json)
+## faults: the fault-injection matrix over vcan0 with ABLF, in FAULT_SHARDS UML guests side by side
+## (default one per core), each a share of the rows; merged into FAULTS_OUT/faults.md and faults.json
+FAULT_SHARDS ?= $(shell nproc)
+FAULTS_OUT ?= runs/faults
 faults: $(STAMP)
-	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil faults $(SCENARIO) $(SET)
+	rm -rf $(FAULTS_OUT) && mkdir -p $(FAULTS_OUT)/shards
+	@pids=""; for k in $$(seq 1 $(FAULT_SHARDS)); do \
+		echo "faults: shard $$k of $(FAULT_SHARDS) -> $(FAULTS_OUT)/shards/$$k.log"; \
+		$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil faults $(SCENARIO) --shard $$k/$(FAULT_SHARDS) \
+			--out $(FAULTS_OUT)/shards/$$k $(SET) > $(FAULTS_OUT)/shards/$$k.log 2>&1 & pids="$$pids $$!"; \
+	done; trap 'kill $$pids 2>/dev/null; wait; exit 130' INT TERM; for p in $$pids; do wait $$p || true; done
+	$(PY) -m abs_hil faults --merge $$(for k in $$(seq 1 $(FAULT_SHARDS)); do echo $(FAULTS_OUT)/shards/$$k; done) \
+		--out $(FAULTS_OUT)
 
 ## bench: model cost, real-time headroom, loop latency, deadline misses, bus load -> bench/results.{json,md}; the engine -> bench/engine/
 # (in the UML guest /proc/cpuinfo says "UML": the host's CPU model and core count go in by the environment)
@@ -122,6 +132,5 @@ docs: $(STAMP)
 	$(MAKE) runways SET=
 	$(MAKE) campaign
 	$(MAKE) bench
-	$(LONG_GUEST) scripts/vcan_exec.sh $(PY) -m abs_hil faults $(SCENARIO) --out $(DOCS_RUNS)/faults $(SET)
-	cp $(DOCS_RUNS)/faults/faults.md docs/faults.md
+	$(MAKE) faults FAULTS_OUT=$(DOCS_RUNS)/faults; cp $(DOCS_RUNS)/faults/faults.md docs/faults.md
 	$(PY) -m abs_hil.rig.results_page --sim

@@ -247,26 +247,35 @@ def with_faults(scn: Scenario, faults: list[dict], sets: list[str] | None = None
     return from_mapping({**scn.as_dict(), "faults": faults}, sets or [])
 
 
-def run_fault_matrix(scn: Scenario, out_dir: Path, only: list[str] | None = None) -> dict:
+def selected_rows(period_s: float, only: list[str] | None = None,
+                  shard: tuple[int, int] = (1, 1)) -> list[tuple[int, tuple[str, str, list[dict], list[str]]]]:
+    """(number, row) of the matrix's rows that run: those whose name contains a text of `only` (None:
+    every row), and of those, shard (k, n)'s share: every n-th from its k-th, so that n guests side by
+    side each land about as many long rows."""
+    k, n = shard
+    picked = [(i, row) for i, row in enumerate(matrix(period_s), start=1) if not only or any(o in row[0] for o in only)]
+    return picked[k - 1::n]
+
+
+def run_fault_matrix(scn: Scenario, out_dir: Path, only: list[str] | None = None,
+                     shard: tuple[int, int] = (1, 1)) -> dict:
     scn = from_mapping(scn.as_dict(), ["controller.type=ablf", "clock.mode=realtime", "faults=[]"])
     period = scn.plant.frame_period_s
+    picked = selected_rows(period, only, shard)
     with stop_signals() as caught:    # a signal ends the row under way, and no other starts
         # one time scale for every row, measured on the costliest cycle among the rows that will run: every
         # row's --set lines at once (a brake per wheel: four actuator models once the commands part; the
         # inertial reference: one frame more)
-        sets = list(dict.fromkeys(line for name, _, _, row_sets in matrix(period)
-                                  if not only or any(o in name for o in only) for line in row_sets))
+        sets = list(dict.fromkeys(line for _, (_, _, _, row_sets) in picked for line in row_sets))
         scale = resolve_time_scale(with_faults(scn, [], sets), out_dir / "calibration")
         base_summary, _ = run_rig(scn, _mkdir(out_dir / "00-fault-free"), progress=False, time_scale=scale)
         rows = []
-        for i, (name, kind, faults, sets) in enumerate(matrix(period), start=1):
+        for i, (name, kind, faults, sets) in picked:
             if caught:
                 break
-            if only and not any(o in name for o in only):
-                continue
             run_dir = _mkdir(out_dir / f"{i:02d}-{faults[0]['kind']}")
             summary, _ = run_rig(with_faults(scn, faults, sets), run_dir, progress=False, time_scale=scale)
-            row = judge(name, kind, faults, run_dir, summary, base_summary, period)
+            row = {**judge(name, kind, faults, run_dir, summary, base_summary, period), "row": i}
             rows.append(row)
             log.info("%s  %s: %s", "pass" if row["pass"] else "FAIL", name, ", ".join(_cells(row)[1:-1]))
     result = {"scenario": scn.name, "frame_period_s": period, "onset_s": ONSET_S, "stamp": stamp(),
@@ -279,9 +288,36 @@ def run_fault_matrix(scn: Scenario, out_dir: Path, only: list[str] | None = None
               "fault_free_events": len(base_summary.get("events", [])),
               "rows": rows, "interrupted": caught[0] if caught else "",
               "all_pass": not caught and all(r["pass"] for r in rows)}
+    if shard != (1, 1):
+        result["shard"] = list(shard)
     write_json(out_dir / "faults.json", result)
     (out_dir / "faults.md").write_text(markdown(result))
     return result
+
+
+def merge_fault_matrices(parts: list[dict]) -> dict:
+    """One matrix from the shards' (`run_fault_matrix(..., shard=(k, n))`, side by side in guests of
+    their own): their rows in matrix order, each judged against its own shard's fault-free landing at
+    its own shard's time scale, which the result keeps per shard (`shards`). Shards of different
+    commits or scenarios are refused."""
+    if not parts:
+        raise ValueError("no shard to merge")
+    first = parts[0]
+    for p in parts[1:]:
+        for key in ("scenario", "frame_period_s", "onset_s"):
+            if p[key] != first[key]:
+                raise ValueError(f"the shards differ in {key}: {first[key]} and {p[key]}")
+        if p["stamp"]["commit"] != first["stamp"]["commit"]:
+            raise ValueError(f"the shards ran at different commits: {first['stamp']['commit']} and "
+                             f"{p['stamp']['commit']}")
+    shards = [{k: p.get(k) for k in ("shard", "stamp", "time_scale", "time_scale_reason", "fault_free",
+                                     "fault_free_events", "interrupted")} for p in parts]
+    rows = sorted((r for p in parts for r in p["rows"]), key=lambda r: r.get("row", 0))
+    return {**{k: first[k] for k in ("scenario", "frame_period_s", "onset_s", "stamp", "time_scale",
+                                     "time_scale_reason", "fault_free", "fault_free_events")},
+            "shards": shards, "rows": rows,
+            "interrupted": "; ".join(p["interrupted"] for p in parts if p["interrupted"]),
+            "all_pass": all(p["all_pass"] for p in parts)}
 
 
 def sensor_fault(faults: list[dict]) -> Callable[[float, float, float], tuple[float, float]]:
@@ -357,15 +393,28 @@ def _efficiency_cell(r: dict) -> str:
     return f"{f(e_t)} / {f(e_s)} ({efficiency_class(e_t)})"
 
 
+def _fault_free_line(ff: dict) -> str:
+    return (f"{ff['stop_time_s']:.2f} s, {ff['stop_distance_m']:.1f} m, max slip after 1 s "
+            f"{ff['max_slip_after_1s']:.3f}")
+
+
 def markdown(result: dict) -> str:
-    ff = result["fault_free"]
+    shards = result.get("shards")
+    if shards:      # side by side in guests of their own: each shard's scale and fault-free landing
+        where = [f"{len(shards)} shards side by side, each in a UML guest of its own; each row at its shard's "
+                 "time scale, against its shard's fault-free landing:",
+                 *(f"- shard {s['shard'][0]} of {s['shard'][1]}: {s['time_scale_reason']}; fault-free "
+                   f"{_fault_free_line(s['fault_free'])}" for s in shards), ""]
+        fault_free = f"Every fault starts at t = {result['onset_s']} s."
+    else:
+        where = [f"Every row at {result['time_scale_reason']}.", ""] if "stamp" in result else []
+        fault_free = (f"Fault-free: {_fault_free_line(result['fault_free'])}. Every fault starts at t = "
+                      f"{result['onset_s']} s.")
     lines = [f"# Fault-injection matrix: {result['scenario']}, ABLF, real time, "
              f"{result['frame_period_s'] * 1e3:.0f} ms frames",
              "",
-             *([stamp_line(result["stamp"]), f"Every row at {result['time_scale_reason']}.", ""]
-               if "stamp" in result else []),
-             f"Fault-free: {ff['stop_time_s']:.2f} s, {ff['stop_distance_m']:.1f} m, max slip after 1 s "
-             f"{ff['max_slip_after_1s']:.3f}. Every fault starts at t = {result['onset_s']} s.",
+             *([stamp_line(result["stamp"])] if "stamp" in result else []), *where,
+             fault_free,
              f"The fault-free run itself shows {result.get('fault_free_events', 0)} annunciations. \"Detected\" "
              "names the first annunciation after the onset of those the fault itself must cause "
              "(`must_annunciate` in abs_hil/rig/fault_matrix.py: for a kill the peer's timeout, for a bad CRC the "
