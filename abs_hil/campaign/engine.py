@@ -1022,172 +1022,265 @@ def _nose_point(x: np.ndarray, y: np.ndarray, cp: np.ndarray, sp: np.ndarray, no
 def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlants",
                   moved: list[tuple[int, int, str, int]]) -> None:
     """`steps` steps of plant.py's `_advance_wheels` for every landing in place: its arithmetic in its
-    order on arrays (rows landings, columns wheels; the sums over wheels column by column, gear by gear,
-    in the scalar loop's order), numpy's arctan2, sin, cos, exp and sqrt standing for math's (equal to
-    the bit on this machine: tests/test_engine.py). A wheel onto another surface (along the runway, or
-    across the centreline) is moved by its landing's scalar surfaces (_Surfaces.move_to), each move
-    logged in `moved`, and takes the curve from the next step on."""
+    order on arrays (the sums over wheels wheel by wheel, gear by gear, in the scalar loop's order),
+    numpy's arctan2, sin, cos, exp and sqrt standing for math's (equal to the bit on this machine:
+    tests/test_engine.py). A wheel onto another surface (along the runway, or across the centreline) is
+    moved by its landing's scalar surfaces (_Surfaces.move_to), each move logged in `moved`, and takes
+    the curve from the next step on.
+
+    At a few hundred landings numpy's fixed cost per call is most of a step, so the step makes as few
+    calls as it can: the wheels' arrays are taken transposed (rows wheels, columns landings), so that a
+    landing's value broadcasts against them as it is and a wheel's row is a contiguous view made once;
+    the body's state is one (6, n) array (x, y, psi, r, u, v), and the values that get the same
+    operation are rows of one array, each operation one call into a buffer made once per frame. The
+    nose wheel's slip angle is one more row of the main wheels' (its y 0: u - r 0 is u)."""
     sc = b["sc"]
-    l0, l1, l2, ab, hc, f0, f1, f2 = sc.load0, sc.load1, sc.load2, sc.ab, sc.hc, sc.force0, sc.force1, sc.force2
-    dtm, keep2, radius2 = sc.dt_per_m, sc.wheel_keep[:, None], sc.radius_m[:, None]
-    kw2, tbt2 = b["kw"][:, None], (b["y"] * sc.wheel_torque)[:, None]
-    xs, ys, shares, corner, split = b["xs"], b["ys"], b["shares"], b["corner"], b["split"]
-    mass, iz, track, nose_x, touch_x = b["mass"], b["iz"], b["track"], b["nose_x"], b["touch_x"]
-    weight, lift_k, ky, kpsi, kr = b["weight"], b["lift_k"], b["ky"], b["kpsi"], b["kr"]
-    steer_max, c_nose, rudder_per_steer = b["steer_max"], b["c_nose"], b["rudder_per_steer"]
-    cy_r, cn_r, wind, half_rho_s, cy, cn_b = b["cy_r"], b["cn_r"], b["wind"], b["half_rho_s"], b["cy"], b["cn_b"]
-    kind, c1, c2, c3, mstar, lstar, nxt, left = (b[k] for k in ("kind", "c1", "c2", "c3", "mstar", "lstar", "nxt",
-                                                               "left"))
-    nose_mu_star, nose_next, nose_left = b["nose_mu_star"], b["nose_next"], b["nose_left"]
+    n, count = b["ws"].shape
     left_j, right_j = b["gears"].value
     gears = (left_j, right_j)
-    all_j = range(xs.shape[1])
+    mass, iz, track, nose_x, touch_x = b["mass"], b["iz"], b["track"], b["nose_x"], b["touch_x"]
+    weight, hc, ab, dtm = b["weight"], sc.hc, sc.ab, sc.dt_per_m
+    keep, radius, kw, tbt = sc.wheel_keep, sc.radius_m, b["kw"], b["y"] * sc.wheel_torque
+    steer_max, c_nose, rudder_per_steer = b["steer_max"], b["c_nose"], b["rudder_per_steer"]
+    wind, half_rho_s = b["wind"], b["half_rho_s"]
+    nose_mu_star, nose_next, nose_left = b["nose_mu_star"], b["nose_next"], b["nose_left"]
+    nxt, left = b["nxt"], b["left"]
     windy = wind != 0.0
     any_wind, all_wind = bool(windy.any()), bool(windy.all())
-    neg_c_nose, neg_corner = -c_nose, -corner
-    u, x, ws = b["v"], b["x"], b["ws"]
-    y, psi, vl, r, ay, steer, nose_load = (b[k] for k in BODY_STATE)
+    neg_c_nose, neg_steer_max = -c_nose, -steer_max
     where, atan2, sqrt, cos, sin, exp = np.where, np.arctan2, np.sqrt, np.cos, np.sin, np.exp
-    minimum, maximum = np.minimum, np.maximum
-    mul, add, sub, div = np.multiply, np.add, np.subtract, np.divide
-    neg_c2 = -c2
-    ws = ws.copy()      # in place from here on (the batch's own array is the frame's start, kept)
-    t1, t2, uj, lj, mu, moved_n, nj, fb, alpha, limit = (np.empty_like(ws) for _ in range(10))
-    both = np.empty((ws.shape[0], 2, ws.shape[1]))      # each wheel's side force and yaw moment
-    fs, m_term = both[:, 0, :], both[:, 1, :]
-    past = np.empty(ws.shape, dtype=bool)
-    cp, sp = cos(psi), sin(psi)
-    paper, burck = bool((kind == 0).any()), bool((kind == 1).any())
+    minimum, maximum, copyto = np.minimum, np.maximum, np.copyto
+    mul, add, sub, div, neg = np.multiply, np.add, np.subtract, np.divide, np.negative
+    rows_of = lambda a: np.ascontiguousarray(a.T)  # noqa: E731
+    # per wheel (rows), per landing (columns); the nose as the last row of (y, x) for its slip angle
+    yx = np.empty((2, count + 1, n))
+    yx[0, :count], yx[1, :count], yx[0, count], yx[1, count] = rows_of(b["ys"]), rows_of(b["xs"]), 0.0, nose_x
+    ys, xs = yx[0, :count], yx[1, :count]
+    shares, split, neg_corner = rows_of(b["shares"]), rows_of(b["split"]), rows_of(-b["corner"])
+
+    def curves() -> tuple:
+        """The wheels' curve constants as rows (again after a move)."""
+        kind = b["kind"]
+        return (bool((kind == 0).any()), bool((kind == 1).any()), rows_of(kind == 1), rows_of(b["c1"]),
+                rows_of(b["c2"]), rows_of(-b["c2"]), rows_of(b["c3"]), rows_of(b["mstar"]), rows_of(b["lstar"]))
+    paper, burck, is_burck, c1, c2, neg_c2, c3, mstar, lstar = curves()
+    # per landing, stacked where the step applies one operation to several: eq. (1)'s load, eq. (4)'s
+    # force and the lift (lift_k u u as (u lift_k + 0) u + 0: the same bits, u > 0) as one polynomial
+    # in u; the pilot's gains on (y, psi, r); the aerodynamic coefficients per q S as (side, yaw) pairs
+    k2 = np.stack([sc.load2, sc.force2, b["lift_k"]])
+    k1 = np.stack([sc.load1, sc.force1, np.zeros(n)])
+    k0 = np.stack([sc.load0, sc.force0, np.zeros(n)])
+    gains = np.stack([b["ky"], b["kpsi"], b["kr"]])
+    aero_beta, aero_rudder = np.stack([b["cy"], b["cn_b"]]), np.stack([b["cy_r"], b["cn_r"]])
+    nose_arm = np.stack([np.ones(n), nose_x])       # the nose's side force and its moment: fn_y (1, nose_x)
+    nose_shift = np.stack([touch_x, np.zeros(n)])
+    s = np.stack([b["x"], b["y_m"], b["psi"], b["r"], b["v"], b["vl"]])
+    x, y, psi, r, u, vl = s
+    ay = b["ay"].copy()
+    ws = rows_of(b["ws"])       # in place from here on (the batch's own array is the frame's start, kept)
+    ang = np.stack([psi, b["steer"]])       # (psi, the step's steer): their sines and cosines in one call
+    steer = ang[1]
+    # sin, cos of (psi, steer) and the sines negated: (sp, ss, cp, cs, -sp, -ss)
+    trig = np.empty((6, n))
+    sp, cp = trig[0], trig[2]
+    sp_cp, cp_sp, nsp_cp, cs_nss, sin_ang, cos_ang = trig[0:3:2], trig[2::-2], trig[4:1:-2], trig[3::2], \
+        trig[0:2], trig[2:4]
+    t1, t2, mu, lam, moved_n, nj, fb, limit = (np.empty((count, n)) for _ in range(8))
+    past = np.empty((count, n), dtype=bool)
+    ryx, uj_all, num = np.empty((2, count + 1, n)), np.empty((count + 1, n)), np.empty((count + 1, n))
+    alpha_all = np.empty((count + 1, n))
+    uj, alpha, alpha_n = uj_all[:count], alpha_all[:count], alpha_all[count]
+    both = np.empty((2, count, n))          # each wheel's side force and yaw moment
+    fs, m_term = both
+    wheel_t1, wheel_both = list(t1), [both[:, j] for j in range(count)]
+    poly, mm, hmm, gs = np.empty((3, n)), np.empty((2, n)), np.empty((2, n)), np.empty((3, n))
+    load_num, force, lift = poly
+    mu_d, mean_mu = mm
+    main, brake, nose_load, fn, lim_n, neg_lim, qs, beta, rudder, du, v_new, transfer = (
+        np.empty(n) for _ in range(12))
+    fn_yx, wsc, uv_a, sq, aero, aero2, fm, fm0, rate2 = (np.empty((2, n)) for _ in range(9))
+    fn_y, fn_x = fn_yx
+    q = np.empty((6, n))        # x', y', psi' = r, r' = mz / iz, u' less du = v r, and u r (v's), each times dt
+    nose_pt = np.empty((2, n))
+
+    def pilot() -> None:
+        """lateral.pilot_steering_rad into `steer`: -(ky y + kpsi psi + kr r) within +-steer_max (np.maximum
+        and np.minimum are the scalar's tests but in the sign of a zero where steer_max is 0)."""
+        mul(gains, s[1:4], gs)
+        add(gs[0], gs[1], steer)
+        add(steer, gs[2], steer)
+        neg(steer, steer)
+        maximum(steer, neg_steer_max, out=steer)
+        minimum(steer, steer_max, out=steer)
+
+    def angles() -> None:
+        copyto(ang[0], psi)
+        sin(ang, sin_ang)
+        cos(ang, cos_ang)
+        neg(sin_ang, trig[4:6])
+    pilot()
+    angles()
     # The rows whose wheels can reach another surface within the frame: a point of the aircraft moves
     # along or across the runway by less than twice (|u| + |v|) times the frame plus its arm times the
     # heading's change, (|r| + 1 rad/s) times the frame (the yaw rate cannot change by 1 rad/s in a frame).
     frame_s = steps * dt
     reach = 2.0 * (np.abs(u) + np.abs(vl)) * frame_s + b["span"] * (np.abs(r) + 1.0) * frame_s
-    dj, ej = _main_points(x, y, cp, sp, xs, ys)
+    dj, ej = _main_points(x, y, cp, sp, b["xs"], b["ys"])
     dn, en = _nose_point(x, y, cp, sp, nose_x, touch_x)
     # the main wheels' and the nose wheel's apart: the nose runs on the centreline, near a split
-    # runway's line all the way, and its look is the cheaper
+    # runway's line all the way, and its look is the cheaper (on every row, without taking the rows)
     near = np.flatnonzero(((nxt - dj <= reach[:, None]) | (np.abs(ej) <= reach[:, None])).any(axis=1))
     near_n = np.flatnonzero((nose_next - dn <= reach) | (np.abs(en) <= reach))
+    nose_all = near_n.size == n
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for _ in range(steps):
-            load_num = (u * l2 + l1) * u + l0                          # M of eq. (1), eq. (2)
-            # the wheels' columns into preallocated arrays (out given by position), in the scalar's order
-            r2 = r[:, None]
-            mul(r2, ys, t1)
-            sub(u[:, None], t1, uj)                                     # u - r y_j
-            mul(radius2, ws, t1)
+        for k_step in range(steps):
+            mul(u, k2, poly)                                           # M of eq. (1), eq. (2); eq. (4)'s; lift
+            add(poly, k1, poly)
+            mul(poly, u, poly)
+            add(poly, k0, poly)
+            mul(r, yx, ryx)                                            # r y_j, r x_j
+            sub(u, ryx[0], uj_all)                                     # u - r y_j
+            add(vl, ryx[1], num)                                       # v + r x_j
+            mul(radius, ws, t1)
             sub(uj, t1, t1)
-            div(t1, uj, lj)
+            div(t1, uj, lam)
             # eq. (6), clamped to [0, 1] (np.maximum and np.minimum differ from the scalar's tests only in
             # the sign of a zero, which no sum or product here turns into a number)
-            maximum(lj, 0.0, out=lj)
-            minimum(lj, 1.0, out=lj)
+            maximum(lam, 0.0, out=lam)
+            minimum(lam, 1.0, out=lam)
             if paper:                                                   # eq. (7): c1 lj / (c2 + lj lj)
-                mul(lj, lj, t1)
+                mul(lam, lam, t1)
                 add(c2, t1, t1)
-                mul(c1, lj, mu)
+                mul(c1, lam, mu)
                 div(mu, t1, mu)
             if burck:                                                   # c1 (1 - exp(-c2 lj)) - c3 lj
-                mul(neg_c2, lj, t1)
+                mul(neg_c2, lam, t1)
                 exp(t1, t1)
                 sub(1.0, t1, t1)
                 mul(c1, t1, t1)
-                mul(c3, lj, t2)
+                mul(c3, lam, t2)
                 sub(t1, t2, t1)
-                np.copyto(mu, t1, where=kind == 1) if paper else np.copyto(mu, t1)
+                copyto(mu, t1, where=is_burck) if paper else copyto(mu, t1)
             mul(shares, mu, t1)
-            mean_mu = 0.0
-            for half_j in gears:                                       # gear by gear: equal pairs sum exactly
-                part = 0.0
-                for j in half_j:
-                    part = part + t1[:, j]
-                mean_mu = mean_mu + part
-            transfer = mass * ay * hc / track                          # gear.lateral_load_transfer_n
-            mul(transfer[:, None], split, moved_n)
+            # gear by gear: equal pairs sum exactly (the scalar's 0.0 + a first term changes only the sign
+            # of a zero)
+            part = [wheel_t1[half_j[0]] for half_j in gears]
+            for g, half_j in enumerate(gears):
+                for j in half_j[1:]:
+                    part[g] = part[g] + wheel_t1[j]
+            add(part[0], part[1], mean_mu)
+            mul(mass, ay, transfer)                                     # gear.lateral_load_transfer_n
+            mul(transfer, hc, transfer)
+            div(transfer, track, transfer)
+            mul(transfer, split, moved_n)
             mul(mu, moved_n, t1)
-            mu_d = 0.0
-            for j in all_j:
-                mu_d = mu_d + t1[:, j]
-            main = (load_num - hc * mu_d) / (mean_mu * hc + ab)        # gear.main_gear_load_wheels_n
-            brake = mean_mu * main + mu_d                              # sum_i mu_i N_i
-            mul(shares, main[:, None], nj)                             # gear.wheel_load_n
+            add(wheel_t1[0], wheel_t1[1], mu_d)                         # wheel by wheel
+            for j in range(2, count):
+                add(mu_d, wheel_t1[j], mu_d)
+            mul(hc, mm, hmm)                                            # gear.main_gear_load_wheels_n
+            sub(load_num, hmm[0], main)
+            add(hmm[1], ab, brake)
+            div(main, brake, main)
+            mul(mean_mu, main, brake)                                   # sum_i mu_i N_i
+            add(brake, mu_d, brake)
+            mul(shares, main, nj)                                       # gear.wheel_load_n
             add(nj, moved_n, nj)
             maximum(nj, 0.0, out=nj)
             mul(mu, nj, fb)
-            mul(r2, xs, t1)                                            # lateral.slip_angle_rad
-            add(vl[:, None], t1, t1)
-            atan2(t1, uj, alpha)
-            div(mu, mstar, t1)                                         # lateral.braking_utilisation
-            np.greater(lj, lstar, past)
-            np.copyto(t1, 1.0, where=past)
+            atan2(num, uj_all, alpha_all)                               # lateral.slip_angle_rad, the nose's too
+            div(mu, mstar, t1)                                          # lateral.braking_utilisation
+            np.greater(lam, lstar, past)
+            copyto(t1, 1.0, where=past)
             mul(t1, t1, t1)
             sub(1.0, t1, t1)
-            maximum(t1, 0.0, out=t1)                                   # 0 where the friction is all taken
+            maximum(t1, 0.0, out=t1)                                    # 0 where the friction is all taken
             sqrt(t1, t1)
             mul(mstar, nj, limit)
             mul(limit, t1, limit)
-            mul(neg_corner, nj, fs)                                    # lateral.tyre_side_force_n
+            mul(neg_corner, nj, fs)                                     # lateral.tyre_side_force_n
             mul(fs, alpha, fs)
-            np.negative(limit, t1)
+            neg(limit, t1)
             maximum(fs, t1, out=fs)
-            minimum(fs, limit, out=fs)                                 # within the limit (>= 0)
-            mul(xs, fs, m_term)                                        # x F_y - y F_x, F_x = -mu N
-            np.negative(fb, t1)
-            mul(ys, t1, t1)
-            sub(m_term, t1, m_term)
-            # the side force and the yaw moment summed together, gear by gear in the scalar's order (its
-            # 0.0 + a first term changes only the sign of a zero)
-            total: np.ndarray | None = None
+            minimum(fs, limit, out=fs)                                  # within the limit (>= 0)
+            mul(xs, fs, m_term)                                         # x F_y - y F_x, F_x = -mu N:
+            mul(ys, fb, t1)                                             # x F_y - y (-fb) is x F_y + y fb
+            add(m_term, t1, m_term)
+            # the side force and the yaw moment summed together, gear by gear in the scalar's order
+            gear_sums = []
             for half_j in gears:
-                gear_sum = both[:, :, half_j[0]]
+                gear_sum = wheel_both[half_j[0]]
                 for j in half_j[1:]:
-                    gear_sum = gear_sum + both[:, :, j]
-                total = gear_sum if total is None else total + gear_sum
-            assert total is not None        # every aircraft has both gears (the loader's check)
-            side, moment = total[:, 0], total[:, 1]
-            mul(ws, keep2, t1)                                         # w + dt dw/dt, eq. (5)
-            mul(fb, kw2, t2)
+                    gear_sum = gear_sum + wheel_both[j]
+                gear_sums.append(gear_sum)
+            total = gear_sums[0] + gear_sums[1]                         # (side, moment)
+            mul(ws, keep, t1)                                           # w + dt dw/dt, eq. (5)
+            mul(fb, kw, t2)
             add(t1, t2, t1)
-            sub(t1, tbt2, t1)
+            sub(t1, tbt, t1)
             maximum(t1, 0.0, out=ws)
-            nose_load = weight - lift_k * u * u - main                 # eq. (1), second line
-            steer = -(ky * y + kpsi * psi + kr * r)                    # lateral.pilot_steering_rad
-            steer = where(steer > steer_max, steer_max, where(steer < -steer_max, -steer_max, steer))
-            fn = neg_c_nose * nose_load * (atan2(vl + r * nose_x, u) - steer)
-            lim_n = nose_mu_star * nose_load
-            fn = where(fn > lim_n, lim_n, where(fn < -lim_n, -lim_n, fn))
-            fn_y, fn_x = fn * cos(steer), -fn * sin(steer)
-            rudder = steer * rudder_per_steer                          # lateral.pilot_rudder_rad
-            if any_wind:                                               # lateral.crosswind_side_force_and_moment
-                ua, va = u - wind * sp, vl - wind * cp
-                beta = atan2(va, ua)
-                qs = half_rho_s * (ua * ua + va * va)
-                fy_w = side + fn_y + (qs * cy * beta + qs * cy_r * rudder)
-                mz_w = moment + nose_x * fn_y + (qs * cn_b * beta + qs * cn_r * rudder)
+            sub(weight, lift, nose_load)                                # eq. (1), second line
+            sub(nose_load, main, nose_load)
+            sub(alpha_n, steer, fn)
+            mul(neg_c_nose, nose_load, lim_n)
+            mul(lim_n, fn, fn)
+            mul(nose_mu_star, nose_load, lim_n)
+            neg(lim_n, neg_lim)
+            fn = where(fn > lim_n, lim_n, where(fn < neg_lim, neg_lim, fn))
+            mul(fn, cs_nss, fn_yx)                                      # fn cos(steer), -fn sin(steer)
+            mul(steer, rudder_per_steer, rudder)                        # lateral.pilot_rudder_rad
+            mul(nose_arm, fn_y, fm)                                     # side + fn_y, moment + nose_x fn_y
+            add(total, fm, fm)
+            if any_wind:                                                # lateral.crosswind_side_force_and_moment
+                mul(wind, sp_cp, wsc)                                   # ua, va = u - wind sp, v - wind cp
+                sub(s[4:6], wsc, uv_a)
+                atan2(uv_a[1], uv_a[0], beta)
+                mul(uv_a, uv_a, sq)
+                add(sq[0], sq[1], qs)
+                mul(half_rho_s, qs, qs)
+                mul(qs, aero_beta, aero)                                # (qs cy beta + qs cy_r rudder, ...)
+                mul(aero, beta, aero)
+                mul(qs, aero_rudder, aero2)
+                mul(aero2, rudder, aero2)
+                add(aero, aero2, aero)
             if not all_wind:    # the rudder alone: exactly 0 while the pilot holds no pedal
-                qs = half_rho_s * (u * u + vl * vl)                    # lateral.rudder_side_force_and_moment
-                fy = side + fn_y + qs * cy_r * rudder
-                mz = moment + nose_x * fn_y + qs * cn_r * rudder
-                if any_wind:
-                    fy, mz = where(windy, fy_w, fy), where(windy, mz_w, mz)
+                mul(s[4:6], s[4:6], sq)                                 # lateral.rudder_side_force_and_moment
+                add(sq[0], sq[1], qs)
+                mul(half_rho_s, qs, qs)
+                mul(qs, aero_rudder, aero2)
+                mul(aero2, rudder, aero2)
+                add(fm, aero2, fm0)
+            if all_wind:
+                add(fm, aero, fm)
+            elif any_wind:
+                add(fm, aero, fm)
+                copyto(fm, fm0, where=~windy)
             else:
-                fy, mz = fy_w, mz_w
-            du = (((u * f2 + f1) * u + f0) - brake + fn_x) * dtm       # dt F_x / m, eq. (4)
-            x = x + (u * cp - vl * sp) * dt                            # lateral.runway_velocity_mps
-            y = y + (u * sp + vl * cp) * dt
-            psi = psi + r * dt
-            u_new = u + du + vl * r * dt                               # lateral.body_accelerations
-            vl = vl + (fy * dtm - u * r * dt)
-            r = r + mz / iz * dt
-            ay = fy / mass
-            u = u_new
-            cp, sp = cos(psi), sin(psi)
+                copyto(fm, fm0)
+            sub(force, brake, du)                                       # dt F_x / m, eq. (4)
+            add(du, fn_x, du)
+            mul(du, dtm, du)
+            # lateral.runway_velocity_mps, lateral.body_accelerations: every rate times dt in one call
+            mul(u, cp_sp, rate2)                                        # u cp - v sp, u sp + v cp
+            mul(vl, nsp_cp, q[0:2])
+            add(rate2, q[0:2], q[0:2])
+            copyto(q[2], r)
+            div(fm[1], iz, q[3])
+            mul(s[4:6], r, q[5:3:-1])                                   # u r, v r
+            mul(q, dt, q)
+            mul(fm[0], dtm, v_new)                                      # v + (fy dtm - u r dt)
+            sub(v_new, q[5], v_new)
+            add(u, du, u)                                               # u + du + v r dt
+            add(s[0:5], q[0:5], s[0:5])                                 # x, y, psi, r, u
+            add(vl, v_new, vl)
+            div(fm[0], mass, ay)
+            if k_step + 1 < steps:          # the next step's steer (the last one's stays, the body's)
+                pilot()
+            angles()
             moves = False
             # onto another surface: along the runway, or across the centreline (lateral.point_on_runway_m,
             # a main wheel's x being touch_x: exactly x while psi = 0), on the rows near one
             if near.size:
-                dj, ej = _main_points(x[near], y[near], cp[near], sp[near], xs[near], ys[near])
+                dj, ej = _main_points(x[near], y[near], cp[near], sp[near], b["xs"][near], b["ys"][near])
                 onto = (dj >= nxt[near]) | ((ej < 0.0) != left[near])
                 if onto.any():
                     for k, j in zip(*np.nonzero(onto)):
@@ -1200,9 +1293,19 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
                             _surfaces_of(b, int(i), plant, (int(j),), nose=False)
                             moves = True
             if near_n.size:
-                dn, en = _nose_point(x[near_n], y[near_n], cp[near_n], sp[near_n], nose_x[near_n], touch_x[near_n])
-                for k in np.flatnonzero((dn >= nose_next[near_n]) | ((en < 0.0) != nose_left[near_n])):
-                    i = near_n[k]
+                if nose_all:        # x + (nose_x cp - touch_x), y + (nose_x sp - 0)
+                    mul(nose_x, cp_sp, nose_pt)
+                    sub(nose_pt, nose_shift, nose_pt)
+                    add(s[0:2], nose_pt, nose_pt)
+                    dn, en = nose_pt
+                    onto_n = (dn >= nose_next) | ((en < 0.0) != nose_left)
+                    found = np.flatnonzero(onto_n) if onto_n.any() else ()
+                else:
+                    dn, en = _nose_point(x[near_n], y[near_n], cp[near_n], sp[near_n], nose_x[near_n],
+                                         touch_x[near_n])
+                    found = np.flatnonzero((dn >= nose_next[near_n]) | ((en < 0.0) != nose_left[near_n]))
+                for k in found:
+                    i = k if nose_all else near_n[k]
                     plant = scalar.at(int(b["idx"][i]))
                     sf = plant._nose
                     half, index = sf.half, sf.index
@@ -1211,8 +1314,8 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
                         _surfaces_of(b, int(i), plant, (), nose=True)
                         moves = True
             if moves:
-                paper, burck = bool((kind == 0).any()), bool((kind == 1).any())
-                neg_c2 = -c2
-    b["v"], b["x"], b["ws"] = u, x, ws
-    for k, value in zip(BODY_STATE, (y, psi, vl, r, ay, steer, nose_load)):
-        b[k] = value
+                paper, burck, is_burck, c1, c2, neg_c2, c3, mstar, lstar = curves()
+    b["ws"] = rows_of(ws)
+    for k, value in zip(("x", "y_m", "psi", "r", "v", "vl"), s):
+        b[k] = value.copy()
+    b["ay"], b["steer"], b["nose_load"] = ay, steer.copy(), nose_load.copy()
