@@ -1040,7 +1040,10 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     gears = (left_j, right_j)
     mass, iz, track, nose_x, touch_x = b["mass"], b["iz"], b["track"], b["nose_x"], b["touch_x"]
     weight, hc, ab, dtm = b["weight"], sc.hc, sc.ab, sc.dt_per_m
-    keep, radius, kw, tbt = sc.wheel_keep, sc.radius_m, b["kw"], b["y"] * sc.wheel_torque
+    # the frame's constants per wheel row: same-shaped operands take numpy's plain loop (a broadcast
+    # one costs about a call more)
+    keep, radius, kw, tbt = (np.tile(a, (count, 1)) for a in (sc.wheel_keep, sc.radius_m, b["kw"],
+                                                               b["y"] * sc.wheel_torque))
     steer_max, c_nose, rudder_per_steer = b["steer_max"], b["c_nose"], b["rudder_per_steer"]
     wind, half_rho_s = b["wind"], b["half_rho_s"]
     nose_mu_star, nose_next, nose_left = b["nose_mu_star"], b["nose_next"], b["nose_left"]
@@ -1070,7 +1073,7 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     k2 = np.stack([sc.load2, sc.force2, b["lift_k"]])
     k1 = np.stack([sc.load1, sc.force1, np.zeros(n)])
     k0 = np.stack([sc.load0, sc.force0, np.zeros(n)])
-    gains = np.stack([b["ky"], b["kpsi"], b["kr"]])
+    neg_gains = -np.stack([b["ky"], b["kpsi"], b["kr"]])     # -(ky y + ...) as -ky y + ...: the same bits
     aero_beta, aero_rudder = np.stack([b["cy"], b["cn_b"]]), np.stack([b["cy_r"], b["cn_r"]])
     nose_arm = np.stack([np.ones(n), nose_x])       # the nose's side force and its moment: fn_y (1, nose_x)
     nose_shift = np.stack([touch_x, np.zeros(n)])
@@ -1080,11 +1083,10 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     ws = rows_of(b["ws"])       # in place from here on (the batch's own array is the frame's start, kept)
     ang = np.stack([psi, b["steer"]])       # (psi, the step's steer): their sines and cosines in one call
     steer = ang[1]
-    # sin, cos of (psi, steer) and the sines negated: (sp, ss, cp, cs, -sp, -ss)
-    trig = np.empty((6, n))
-    sp, cp = trig[0], trig[2]
-    sp_cp, cp_sp, nsp_cp, cs_nss, sin_ang, cos_ang = trig[0:3:2], trig[2::-2], trig[4:1:-2], trig[3::2], \
-        trig[0:2], trig[2:4]
+    # sin, cos of (psi, steer): (sp, ss, cp, cs)
+    trig = np.empty((4, n))
+    sp, ss, cp, cs = trig
+    sp_cp, cp_sp, sin_ang, cos_ang = trig[0:3:2], trig[2::-2], trig[0:2], trig[2:4]
     t1, t2, mu, lam, moved_n, nj, fb, limit = (np.empty((count, n)) for _ in range(8))
     past = np.empty((count, n), dtype=bool)
     ryx, uj_all, num = np.empty((2, count + 1, n)), np.empty((count + 1, n)), np.empty((count + 1, n))
@@ -1098,18 +1100,18 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     mu_d, mean_mu = mm
     main, brake, nose_load, fn, lim_n, neg_lim, qs, beta, rudder, du, v_new, transfer = (
         np.empty(n) for _ in range(12))
-    fn_yx, wsc, uv_a, sq, aero, aero2, fm, fm0, rate2 = (np.empty((2, n)) for _ in range(9))
-    fn_y, fn_x = fn_yx
+    wsc, uv_a, sq, aero, aero2, fm, fm0 = (np.empty((2, n)) for _ in range(7))
+    fn_y, fn_s, rate = np.empty(n), np.empty(n), np.empty(n)
     q = np.empty((6, n))        # x', y', psi' = r, r' = mz / iz, u' less du = v r, and u r (v's), each times dt
     nose_pt = np.empty((2, n))
+    onto_n, across = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
 
     def pilot() -> None:
         """lateral.pilot_steering_rad into `steer`: -(ky y + kpsi psi + kr r) within +-steer_max (np.maximum
         and np.minimum are the scalar's tests but in the sign of a zero where steer_max is 0)."""
-        mul(gains, s[1:4], gs)
+        mul(neg_gains, s[1:4], gs)
         add(gs[0], gs[1], steer)
         add(steer, gs[2], steer)
-        neg(steer, steer)
         maximum(steer, neg_steer_max, out=steer)
         minimum(steer, steer_max, out=steer)
 
@@ -1117,7 +1119,6 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
         copyto(ang[0], psi)
         sin(ang, sin_ang)
         cos(ang, cos_ang)
-        neg(sin_ang, trig[4:6])
     pilot()
     angles()
     # The rows whose wheels can reach another surface within the frame: a point of the aircraft moves
@@ -1159,8 +1160,11 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
                 sub(1.0, t1, t1)
                 mul(c1, t1, t1)
                 mul(c3, lam, t2)
-                sub(t1, t2, t1)
-                copyto(mu, t1, where=is_burck) if paper else copyto(mu, t1)
+                if paper:
+                    sub(t1, t2, t1)
+                    copyto(mu, t1, where=is_burck)
+                else:
+                    sub(t1, t2, mu)
             mul(shares, mu, t1)
             # gear by gear: equal pairs sum exactly (the scalar's 0.0 + a first term changes only the sign
             # of a zero)
@@ -1226,7 +1230,8 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
             mul(nose_mu_star, nose_load, lim_n)
             neg(lim_n, neg_lim)
             fn = where(fn > lim_n, lim_n, where(fn < neg_lim, neg_lim, fn))
-            mul(fn, cs_nss, fn_yx)                                      # fn cos(steer), -fn sin(steer)
+            mul(fn, cs, fn_y)                                           # fn cos(steer)
+            mul(fn, ss, fn_s)                                           # fn sin(steer), -fn_x
             mul(steer, rudder_per_steer, rudder)                        # lateral.pilot_rudder_rad
             mul(nose_arm, fn_y, fm)                                     # side + fn_y, moment + nose_x fn_y
             add(total, fm, fm)
@@ -1257,12 +1262,15 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
             else:
                 copyto(fm, fm0)
             sub(force, brake, du)                                       # dt F_x / m, eq. (4)
-            add(du, fn_x, du)
+            sub(du, fn_s, du)                                           # + fn_x, -fn sin(steer)
             mul(du, dtm, du)
             # lateral.runway_velocity_mps, lateral.body_accelerations: every rate times dt in one call
-            mul(u, cp_sp, rate2)                                        # u cp - v sp, u sp + v cp
-            mul(vl, nsp_cp, q[0:2])
-            add(rate2, q[0:2], q[0:2])
+            mul(u, cp, q[0])                                            # u cp - v sp
+            mul(vl, sp, rate)
+            sub(q[0], rate, q[0])
+            mul(u, sp, q[1])                                            # u sp + v cp
+            mul(vl, cp, rate)
+            add(q[1], rate, q[1])
             copyto(q[2], r)
             div(fm[1], iz, q[3])
             mul(s[4:6], r, q[5:3:-1])                                   # u r, v r
@@ -1298,8 +1306,11 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
                     sub(nose_pt, nose_shift, nose_pt)
                     add(s[0:2], nose_pt, nose_pt)
                     dn, en = nose_pt
-                    onto_n = (dn >= nose_next) | ((en < 0.0) != nose_left)
-                    found = np.flatnonzero(onto_n) if onto_n.any() else ()
+                    np.greater_equal(dn, nose_next, onto_n)
+                    np.less(en, 0.0, across)
+                    np.not_equal(across, nose_left, across)
+                    np.logical_or(onto_n, across, onto_n)
+                    found = np.flatnonzero(onto_n) if np.count_nonzero(onto_n) else ()
                 else:
                     dn, en = _nose_point(x[near_n], y[near_n], cp[near_n], sp[near_n], nose_x[near_n],
                                          touch_x[near_n])
