@@ -1073,7 +1073,9 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     k2 = np.stack([sc.load2, sc.force2, b["lift_k"]])
     k1 = np.stack([sc.load1, sc.force1, np.zeros(n)])
     k0 = np.stack([sc.load0, sc.force0, np.zeros(n)])
-    neg_gains = -np.stack([b["ky"], b["kpsi"], b["kr"]])     # -(ky y + ...) as -ky y + ...: the same bits
+    # -(ky y + kpsi psi + kr r) as -ky y + -kpsi psi + -kr r: the same bits (but the sign of a sum that is
+    # exactly 0 with terms that are not, which nothing here turns into a number)
+    neg_gains = -np.stack([b["ky"], b["kpsi"], b["kr"]])
     aero_beta, aero_rudder = np.stack([b["cy"], b["cn_b"]]), np.stack([b["cy_r"], b["cn_r"]])
     nose_arm = np.stack([np.ones(n), nose_x])       # the nose's side force and its moment: fn_y (1, nose_x)
     nose_shift = np.stack([touch_x, np.zeros(n)])
@@ -1095,6 +1097,14 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     both = np.empty((2, count, n))          # each wheel's side force and yaw moment
     fs, m_term = both
     wheel_t1, wheel_both = list(t1), [both[:, j] for j in range(count)]
+    m = len(left_j)
+    if left_j == list(range(m)) and right_j == list(range(m, count)):
+        # each gear's wheels a block of rows (the usual numbering): the j-th wheel of both gears one view,
+        # so that one call adds on both gears
+        t1_gears = [t1.reshape(2, m, n)[:, j] for j in range(m)]
+        both_gears = [both.reshape(2, 2, m, n)[:, :, j] for j in range(m)]
+    else:
+        t1_gears = both_gears = []
     poly, mm, hmm, gs = np.empty((3, n)), np.empty((2, n)), np.empty((2, n)), np.empty((3, n))
     load_num, force, lift = poly
     mu_d, mean_mu = mm
@@ -1104,6 +1114,7 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     fn_y, fn_s, rate = np.empty(n), np.empty(n), np.empty(n)
     q = np.empty((6, n))        # x', y', psi' = r, r' = mz / iz, u' less du = v r, and u r (v's), each times dt
     nose_pt = np.empty((2, n))
+    nose_dn, nose_en = nose_pt
     onto_n, across = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
 
     def pilot() -> None:
@@ -1129,10 +1140,10 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
     dj, ej = _main_points(x, y, cp, sp, b["xs"], b["ys"])
     dn, en = _nose_point(x, y, cp, sp, nose_x, touch_x)
     # the main wheels' and the nose wheel's apart: the nose runs on the centreline, near a split
-    # runway's line all the way, and its look is the cheaper (on every row, without taking the rows)
+    # runway's line all the way, and its look is the cheaper
     near = np.flatnonzero(((nxt - dj <= reach[:, None]) | (np.abs(ej) <= reach[:, None])).any(axis=1))
-    near_n = np.flatnonzero((nose_next - dn <= reach) | (np.abs(en) <= reach))
-    nose_all = near_n.size == n
+    near_n = (nose_next - dn <= reach) | (np.abs(en) <= reach)
+    look_n = bool(near_n.any())
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         for k_step in range(steps):
             mul(u, k2, poly)                                           # M of eq. (1), eq. (2); eq. (4)'s; lift
@@ -1168,11 +1179,17 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
             mul(shares, mu, t1)
             # gear by gear: equal pairs sum exactly (the scalar's 0.0 + a first term changes only the sign
             # of a zero)
-            part = [wheel_t1[half_j[0]] for half_j in gears]
-            for g, half_j in enumerate(gears):
-                for j in half_j[1:]:
-                    part[g] = part[g] + wheel_t1[j]
-            add(part[0], part[1], mean_mu)
+            if t1_gears:
+                parts = t1_gears[0]
+                for view in t1_gears[1:]:
+                    parts = parts + view
+                add(parts[0], parts[1], mean_mu)
+            else:
+                part = [wheel_t1[half_j[0]] for half_j in gears]
+                for g, half_j in enumerate(gears):
+                    for j in half_j[1:]:
+                        part[g] = part[g] + wheel_t1[j]
+                add(part[0], part[1], mean_mu)
             mul(mass, ay, transfer)                                     # gear.lateral_load_transfer_n
             mul(transfer, hc, transfer)
             div(transfer, track, transfer)
@@ -1210,13 +1227,19 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
             mul(ys, fb, t1)                                             # x F_y - y (-fb) is x F_y + y fb
             add(m_term, t1, m_term)
             # the side force and the yaw moment summed together, gear by gear in the scalar's order
-            gear_sums = []
-            for half_j in gears:
-                gear_sum = wheel_both[half_j[0]]
-                for j in half_j[1:]:
-                    gear_sum = gear_sum + wheel_both[j]
-                gear_sums.append(gear_sum)
-            total = gear_sums[0] + gear_sums[1]                         # (side, moment)
+            if both_gears:
+                gear_sum = both_gears[0]
+                for view in both_gears[1:]:
+                    gear_sum = gear_sum + view
+                total = gear_sum[:, 0] + gear_sum[:, 1]                 # (side, moment)
+            else:
+                gear_sums = []
+                for half_j in gears:
+                    gear_sum = wheel_both[half_j[0]]
+                    for j in half_j[1:]:
+                        gear_sum = gear_sum + wheel_both[j]
+                    gear_sums.append(gear_sum)
+                total = gear_sums[0] + gear_sums[1]
             mul(ws, keep, t1)                                           # w + dt dw/dt, eq. (5)
             mul(fb, kw, t2)
             add(t1, t2, t1)
@@ -1300,27 +1323,21 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
                             moved.append((int(i), int(j), half, index))
                             _surfaces_of(b, int(i), plant, (int(j),), nose=False)
                             moves = True
-            if near_n.size:
-                if nose_all:        # x + (nose_x cp - touch_x), y + (nose_x sp - 0)
-                    mul(nose_x, cp_sp, nose_pt)
-                    sub(nose_pt, nose_shift, nose_pt)
-                    add(s[0:2], nose_pt, nose_pt)
-                    dn, en = nose_pt
-                    np.greater_equal(dn, nose_next, onto_n)
-                    np.less(en, 0.0, across)
-                    np.not_equal(across, nose_left, across)
-                    np.logical_or(onto_n, across, onto_n)
-                    found = np.flatnonzero(onto_n) if np.count_nonzero(onto_n) else ()
-                else:
-                    dn, en = _nose_point(x[near_n], y[near_n], cp[near_n], sp[near_n], nose_x[near_n],
-                                         touch_x[near_n])
-                    found = np.flatnonzero((dn >= nose_next[near_n]) | ((en < 0.0) != nose_left[near_n]))
-                for k in found:
-                    i = k if nose_all else near_n[k]
+            if look_n:
+                # on every row, cheaper than taking the near ones; then only the near ones moved
+                mul(nose_x, cp_sp, nose_pt)                             # x + (nose_x cp - touch_x),
+                sub(nose_pt, nose_shift, nose_pt)                       # y + (nose_x sp - 0)
+                add(s[0:2], nose_pt, nose_pt)
+                np.greater_equal(nose_dn, nose_next, onto_n)
+                np.less(nose_en, 0.0, across)
+                np.not_equal(across, nose_left, across)
+                np.logical_or(onto_n, across, onto_n)
+                found = np.flatnonzero(onto_n & near_n) if np.count_nonzero(onto_n) else ()
+                for i in found:
                     plant = scalar.at(int(b["idx"][i]))
                     sf = plant._nose
                     half, index = sf.half, sf.index
-                    if sf.move_to(float(dn[k]), float(en[k]), one_step=True):
+                    if sf.move_to(float(nose_dn[i]), float(nose_en[i]), one_step=True):
                         moved.append((int(i), -1, half, index))
                         _surfaces_of(b, int(i), plant, (), nose=True)
                         moves = True
