@@ -22,6 +22,7 @@ from controller_node import ablf
 from plant_node.dynamics import slip_ratio
 from plant_node.friction import make_friction
 from plant_node.params import TireParams, TireTable
+from plant_node.plant import make_plant
 from plant_node.surfaces import BURCKHARDT
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -353,3 +354,38 @@ def test_the_wheels_array_step_is_the_scalar_plants_step_bit_for_bit(four_wheels
     assert sum(arrays.summary(i)["stopped"] for i in range(6)) > 0     # the stop step among them
     for i in range(6):
         assert arrays.summary(i) == scalar.summary(i), i
+
+
+INTERLEAVED = ("aircraft.wheels=[{gear: left, mu_scale: 0.8}, {gear: right}, {gear: left}, "
+               "{gear: right, mu_scale: 0.9}]")
+
+
+def _against_the_scalar(scenarios) -> None:
+    batch = land_batch(scenarios, scalar_below=0)
+    for i, scn in enumerate(scenarios):
+        landing = run_landing(scn)
+        scalar = summarize(landing.trace, scn, stopped=landing.stopped, source="sim")
+        assert scalar["max_abs_y_m"] > 0.0, i
+        assert_same_landing(batch.summary(i), scalar, i)
+
+
+@pytest.mark.slow
+def test_wheels_numbered_across_the_gears_land_bit_for_bit():
+    """The gear-by-gear sums where a gear's wheels are not one block of numbers (the engine's general
+    path: wheels listed left, right, left, right) and with three wheels a gear, against `run_landing`."""
+    six = "aircraft.wheels=[{gear: left}, {gear: right}, {gear: left}, {gear: right}, {gear: left}, {gear: right}]"
+    common = ["plant.max_time_s=3", "wind.crosswind_mps=8", "actuator.model=ideal"]
+    scenarios = [load_scenario("scenarios/split_mu.yaml", [INTERLEAVED, *common]),
+                 load_scenario("scenarios/split_mu.yaml", [six, "aircraft.main_wheel_count=6", *common])]
+    assert [p.gear for p in make_plant(scenarios[0]).places] == ["left", "right", "left", "right"]
+    assert len(make_plant(scenarios[1]).places) == 6
+    _against_the_scalar(scenarios)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="found 2026-12-18, before and after the engine's call fusion: PBM on a "
+                   "split runway without crosswind parts from run_landing between 0.4 and 0.8 s, by an ulp in "
+                   "the distance (with a crosswind, and ABLF without one, it does not)")
+def test_pbm_on_a_split_runway_without_crosswind_lands_bit_for_bit():
+    _against_the_scalar([load_scenario("scenarios/split_mu.yaml", ["plant.max_time_s=1", "actuator.model=ideal",
+                                                                   "controller.type=pbm"])])
