@@ -4,7 +4,8 @@ Two steps, both in `make docs`:
   python -m abs_hil.rig.results_page --sim    the in-process landings the page quotes -> docs/sim/sim.json
   python -m abs_hil.rig.results_page          docs/results.md from the committed runs: docs/sim/sim.json,
                                               docs/paper/report.json, bench/native/results.json,
-                                              docs/campaigns/robustness/campaign.json, docs/faults.md
+                                              docs/campaigns/robustness/campaign.json and .md (its
+                                              table of the laws as it stands), docs/faults.md
 The page quotes no figure that these files do not hold; tests/test_generated_docs.py holds the committed
 page equal to what they give, and docs/sim/sim.json's paper landing to today's `sim`.
 """
