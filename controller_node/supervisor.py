@@ -92,8 +92,7 @@ class SensorMonitor:
         if self.failed:
             return True
         if not on_ground:
-            self.previous = self.before = None
-            self.repeats = self.overspeed = 0
+            self.restart()
             return False
         p = self.p
         checked = speed_mps > p.min_speed_mps
@@ -106,6 +105,12 @@ class SensorMonitor:
         self.failed = checked and (self.repeats >= p.stuck_samples or self.mean_square > self.limit_mean_square
                                    or self.overspeed >= p.implausible_samples)
         return self.failed
+
+    def restart(self) -> None:
+        """The history starts again: its checks take successive samples (a second difference across a
+        gap of lost samples is the wheel's change over the gap, not noise)."""
+        self.previous = self.before = None
+        self.repeats = self.overspeed = 0
 
     @property
     def noise_sd_radps(self) -> float:
@@ -209,7 +214,8 @@ class Supervisor:
             return self._sensor_failed()
         if self.reference_failed:
             return self._sensor_failed(Status.REFERENCE_FAILED)
-        if timed_out:       # no new sample: the monitor waits for one
+        if timed_out:       # no new sample: the monitor starts again on the next
+            self.monitor.restart()
             self.failsafe, self.good = True, 0
             return ControlOutput(p.failsafe_torque_nm, Mode.FAILSAFE, Status.SPEED_TIMEOUT)
         overspeed = self.overspeed(speed_mps, wheel_radps)

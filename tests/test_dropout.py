@@ -122,6 +122,26 @@ def test_noise_of_sd_1_is_found_and_of_sd_03_is_not():
     assert k is not None and k < 100          # within 0.1 s of the noise's start
 
 
+def test_samples_lost_for_a_while_are_no_noise_and_no_stuck_sensor():
+    """A speed timeout (the speed frames lost for 1 s over the bus) breaks the run of successive samples:
+    the wheel's change over the gap is not a second difference of noise. The fault matrix's "speed frames
+    lost totally for 1 s" row declared the sensor failed as the frames came back, and braked the rest of
+    the landing degraded (925 m against 646 m, 2026-12-18)."""
+    s = sup(period_s=T)
+    # braking at slip 0.25 (R 0.3 m), then 1 s of no new sample
+    assert all(s.step(50.0 - 0.004 * k, 125.0 - 0.013 * k).status == Status.OK for k in range(1000))
+    for _ in range(1000):
+        assert s.step(46.0, 112.0, timed_out=True).status == Status.SPEED_TIMEOUT
+    # back, the wheel near free rolling (the fail-safe's light torque): 40 rad/s faster than its last
+    # sample, a second difference of 40 rad/s that as noise would be far over the limit
+    after = [s.step(49.0 - 0.004 * k, 160.0 - 0.013 * k) for k in range(200)]
+    assert not any(o.status == Status.SENSOR_FAILED for o in after)
+    assert after[-1].status == Status.OK and after[-1].mode != Mode.FAILSAFE
+    # a noisy sensor after such a gap is still found
+    k = next(k for k in range(2000) if s.step(48.0, 150.0 + unit_noise(0, k)).status == Status.SENSOR_FAILED)
+    assert k < 100
+
+
 def test_implausible_for_the_given_number_of_samples_is_failed():
     # (the overspeed itself is the supervisor's check: here given; the wheel speed itself moves smoothly)
     m = monitor(implausible_samples=200)
