@@ -34,9 +34,9 @@ def shard_of(text: str) -> tuple[int, int]:
 
 
 def _do(args: argparse.Namespace) -> int:
-    from abs_hil.analysis.runfolder import new_run_dir, write_json
+    from abs_hil.analysis.runfolder import new_run_dir
     from abs_hil.config.scenario import load_scenario
-    from abs_hil.rig.fault_matrix import markdown, merge_fault_matrices, run_fault_matrix
+    from abs_hil.rig.fault_matrix import markdown, merge_fault_matrices, run_fault_matrix, write_matrix
 
     if args.merge:
         parts = []
@@ -51,9 +51,7 @@ def _do(args: argparse.Namespace) -> int:
             raise ScenarioError(f"--merge: {exc}") from None
         out = Path(args.out or "runs/faults-merged")
         out.mkdir(parents=True, exist_ok=True)
-        write_json(out / "faults.json", result)
-        (out / "faults.md").write_text(markdown(result))
-        print(markdown(result))
+        print(write_matrix(out, result))
         print(f"abs-hil faults: {len(result['rows'])} rows from {len(parts)} shards  [{out}]")
         return ExitStatus.OK if result["all_pass"] else ExitStatus.RESULT_FAILED
     shard = shard_of(args.shard)

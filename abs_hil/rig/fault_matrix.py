@@ -290,9 +290,16 @@ def run_fault_matrix(scn: Scenario, out_dir: Path, only: list[str] | None = None
               "all_pass": not caught and all(r["pass"] for r in rows)}
     if shard != (1, 1):
         result["shard"] = list(shard)
-    write_json(out_dir / "faults.json", result)
-    (out_dir / "faults.md").write_text(markdown(result))
+    write_matrix(out_dir, result)
     return result
+
+
+def write_matrix(out_dir: Path, result: dict) -> str:
+    """faults.json and faults.md of a matrix (a run's or the shards' merge) into `out_dir`: the table."""
+    table = markdown(result)
+    write_json(out_dir / "faults.json", result)
+    (out_dir / "faults.md").write_text(table)
+    return table
 
 
 def merge_fault_matrices(parts: list[dict]) -> dict:
