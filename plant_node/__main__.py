@@ -245,8 +245,7 @@ def run(scn, codec, args) -> dict:
             link.begin_cycles()
             port.clock = clock
         out, ended = cycle.run(port, max_cycles=args.cycles)
-        reason = {"stopped": "stopped", "cycle limit": "cycle limit"}.get(
-            ended, f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s")
+        reason = f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s" if ended == "max time" else ended
         port.finish(out, LandingState.STOPPED if out.stopped else LandingState.ABORTED)
     except Stop:
         reason = "signal"

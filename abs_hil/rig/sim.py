@@ -79,7 +79,7 @@ def run_landing(scn: Scenario, codec=None, sensed: Callable[[float, float, float
     irs = InertialReference(scn.inertial) if scn.controller.reference_speed == "inertial" else None
     port = _InProcess(scn, plant, wire, (feedback or scn.clock.plant_feedback) == "latest", sensed, sensed_wheels,
                       inertial_lost_s)
-    out, ended = PlantCycle(plant, schedule, scn.plant.max_time_s, irs).run(port)
+    out, _ = PlantCycle(plant, schedule, scn.plant.max_time_s, irs).run(port)
     reason = "stopped" if out.stopped else f"{MAX_TIME_REACHED} = {scn.plant.max_time_s} s"
     port.close(out)
     return Landing(port.trace(), out.stopped, reason, port.inertial.failed_at_s if port.inertial is not None else None)
