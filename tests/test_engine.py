@@ -383,10 +383,8 @@ def test_wheels_numbered_across_the_gears_land_bit_for_bit():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="found 2026-12-18, before and after the engine's call fusion: PBM on a "
-                   "split runway without crosswind parts from run_landing between 0.655 and 0.66 s, by an ulp in "
-                   "the distance alone at first (y, psi and the stop time equal; with a crosswind, and ABLF "
-                   "without one, it does not part)")
 def test_pbm_on_a_split_runway_without_crosswind_lands_bit_for_bit():
+    """PBM's bias rise as pbm.py takes it, (rise e) period: with rise period taken first it rounded an ulp
+    apart at 0.035 s, and the landing parted at 0.655 s."""
     _against_the_scalar([load_scenario("scenarios/split_mu.yaml", ["plant.max_time_s=1", "actuator.model=ideal",
                                                                    "controller.type=pbm"])])

@@ -759,7 +759,7 @@ def _pbm_params(scenarios: Sequence[Scenario], period_s: float) -> dict[str, np.
             "pbm_max_drop": col(lambda p: p.reference_decel_limit_mps2) * period_s,
             "pbm_v_set": col(lambda p: p.slip_speed_setpoint_mps),
             "pbm_metered": np.asarray([float(s.controller.pedal_torque_nm) for s in scenarios]),
-            "pbm_rise": col(lambda p: p.bias_rise_nm_per_mps_s) * period_s,
+            "pbm_rise": col(lambda p: p.bias_rise_nm_per_mps_s),     # times e, then the period (pbm.py's order)
             "pbm_bleed": col(lambda p: p.bias_bleed_nm_per_s) * period_s,
             "pbm_kp": col(lambda p: p.proportional_gain_nm_per_mps),
             "pbm_kx": col(lambda p: p.transient_gain_nm_per_mps),
@@ -778,7 +778,7 @@ def _pbm(b: dict[str, Any], v: np.ndarray, ground: np.ndarray, stepped: np.ndarr
     est = np.where(np.isnan(p["pbm_ref"]), ground, np.maximum(ground, p["pbm_ref"] - p["pbm_max_drop"]))
     ref = np.where(p["pbm_measured"], v, est)
     e = ref - ground - p["pbm_v_set"]
-    bias = np.where(e > 0.0, p["pbm_bias"] + p["pbm_rise"] * e, p["pbm_bias"] - p["pbm_bleed"])
+    bias = np.where(e > 0.0, p["pbm_bias"] + p["pbm_rise"] * e * b["period"][rows], p["pbm_bias"] - p["pbm_bleed"])
     bias = np.clip(bias, 0.0, p["pbm_metered"])
     over = e - p["pbm_ex"]
     x = bias + p["pbm_kp"] * e + np.where(over > 0.0, p["pbm_kx"] * over, 0.0)
