@@ -14,7 +14,7 @@ UNIT_JOBS ?= auto
 # took about 50 min in one guest at the time scales these machines hold (0.1-0.2).
 LONG_GUEST := ABS_HIL_UML_TIMEOUT_S=$${ABS_HIL_UML_TIMEOUT_S:-10800}
 
-.PHONY: venv test lint unit native integration sim hil compare runways shell clean faults bench docs campaign keys
+.PHONY: venv test lint unit native integration sim hil compare runways shell clean faults bench docs docs-paper campaign keys
 
 venv: $(STAMP)
 
@@ -119,18 +119,28 @@ keys: $(STAMP)
 ## commit, machine and date: docs/surfaces (computed), docs/paper (compare), docs/cycle-cost.md,
 ## docs/runways (make runways), docs/campaigns/robustness (make campaign), bench/ (make bench),
 ## docs/faults.md (make faults), then docs/sim/sim.json and docs/results.md from them
-## (abs_hil/rig/results_page.py). Hours: the fault matrix and the runways run in the UML guest.
+## (abs_hil/rig/results_page.py). Hours. The paper's comparison and the cycle cost run in one UML
+## guest beside the runways in another (a core each, as the fault matrix's shards do); the bench
+## then has the machine to itself, as it times the host; the fault matrix takes a guest per core.
 DOCS_RUNS := runs/docs
 docs: $(STAMP)
-	rm -rf $(DOCS_RUNS) && mkdir -p $(DOCS_RUNS)
+	rm -rf $(DOCS_RUNS) && mkdir -p $(DOCS_RUNS) && date +%s > $(DOCS_RUNS)/started
 	$(PY) -m abs_hil surfaces --out docs/surfaces
+	@echo "docs: the paper's comparison and the cycle cost -> $(DOCS_RUNS)/paper.log, beside the runways"
+	@$(MAKE) --no-print-directory docs-paper > $(DOCS_RUNS)/paper.log 2>&1 & p=$$!; \
+	trap 'kill $$p 2>/dev/null; wait; exit 130' INT TERM; \
+	$(MAKE) --no-print-directory runways SET=; r=$$?; wait $$p; q=$$?; \
+	test $$r = 0 && test $$q = 0 || { echo "docs: runways exit $$r, paper exit $$q (see $(DOCS_RUNS)/paper.log)"; exit 1; }
+	$(MAKE) campaign
+	$(MAKE) bench
+	$(MAKE) faults FAULTS_OUT=$(DOCS_RUNS)/faults; cp $(DOCS_RUNS)/faults/faults.md docs/faults.md
+	$(PY) -m abs_hil.rig.results_page --sim
+	@echo "docs: done in $$(( ($$(date +%s) - $$(cat $(DOCS_RUNS)/started)) / 60 )) min at $$(git rev-parse --short HEAD)"
+
+# docs' first lane: the paper's comparison (docs/paper) and the cycle cost (docs/cycle-cost.md)
+docs-paper: $(STAMP)
 	scripts/vcan_exec.sh $(PY) -m abs_hil compare $(SCENARIO) --quiet --out $(DOCS_RUNS)/compare $(SET)
 	rm -rf docs/paper && mkdir -p docs/paper
 	cp -r $(DOCS_RUNS)/compare/report.md $(DOCS_RUNS)/compare/report.json $(DOCS_RUNS)/compare/figures docs/paper/
 	scripts/vcan_exec.sh $(PY) scripts/cycle_cost.py $(DOCS_RUNS)/cycle-cost
 	cp $(DOCS_RUNS)/cycle-cost/cycle_cost.md docs/cycle-cost.md
-	$(MAKE) runways SET=
-	$(MAKE) campaign
-	$(MAKE) bench
-	$(MAKE) faults FAULTS_OUT=$(DOCS_RUNS)/faults; cp $(DOCS_RUNS)/faults/faults.md docs/faults.md
-	$(PY) -m abs_hil.rig.results_page --sim
