@@ -48,16 +48,24 @@ def machine_info() -> dict:
     return info
 
 
-def commit() -> str:
-    """The checkout's commit (short), with '+changes' when the work tree differs from it."""
+# Where results are written, not code: `make docs` writes them step by step, and a result written
+# by one step must not mark the next step's run as made by a changed checkout.
+RESULT_DIRS = ("docs", "bench")
+
+
+def commit(root: Path = ROOT) -> str:
+    """The checkout's commit (short), with '+changes' when the work tree differs from it outside
+    the results (RESULT_DIRS)."""
     def git(*args: str) -> str:
         try:
-            return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True,
+            return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
                                   timeout=10).stdout.strip()
         except (OSError, subprocess.SubprocessError):
             return ""
     head = git("rev-parse", "--short", "HEAD") or "unknown"
-    return head + ("+changes" if git("status", "--porcelain", "--untracked-files=no") else "")
+    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                  *(f":(exclude){d}" for d in RESULT_DIRS))
+    return head + ("+changes" if changed else "")
 
 
 def stamp() -> dict:
