@@ -119,19 +119,18 @@ keys: $(STAMP)
 ## commit, machine and date: docs/surfaces (computed), docs/paper (compare), docs/cycle-cost.md,
 ## docs/runways (make runways), docs/campaigns/robustness (make campaign), bench/ (make bench),
 ## docs/faults.md (make faults), then docs/sim/sim.json and docs/results.md from them
-## (abs_hil/rig/results_page.py). Hours. The paper's comparison and the cycle cost run in one UML
-## guest beside the runways in another (a core each, as the fault matrix's shards do); the bench
-## then has the machine to itself, as it times the host; the fault matrix takes a guest per core.
+## (abs_hil/rig/results_page.py). Hours. The paper's comparison, the cycle cost and the campaign run
+## in one UML guest beside the runways in another (a core each, as the fault matrix's shards do); the
+## bench then has the machine to itself, as it times the host; the fault matrix takes a guest per core.
 DOCS_RUNS := runs/docs
 docs: $(STAMP)
 	rm -rf $(DOCS_RUNS) && mkdir -p $(DOCS_RUNS) && date +%s > $(DOCS_RUNS)/started
 	$(PY) -m abs_hil surfaces --out docs/surfaces
-	@echo "docs: the paper's comparison and the cycle cost -> $(DOCS_RUNS)/paper.log, beside the runways"
-	@$(MAKE) --no-print-directory docs-paper > $(DOCS_RUNS)/paper.log 2>&1 & p=$$!; \
+	@echo "docs: the paper's comparison, the cycle cost, the campaign -> $(DOCS_RUNS)/paper.log, beside the runways"
+	@$(MAKE) --no-print-directory docs-paper campaign > $(DOCS_RUNS)/paper.log 2>&1 & p=$$!; \
 	trap 'kill $$p 2>/dev/null; wait; exit 130' INT TERM; \
 	$(MAKE) --no-print-directory runways SET=; r=$$?; wait $$p; q=$$?; \
 	test $$r = 0 && test $$q = 0 || { echo "docs: runways exit $$r, paper exit $$q (see $(DOCS_RUNS)/paper.log)"; exit 1; }
-	$(MAKE) campaign
 	$(MAKE) bench
 	$(MAKE) faults FAULTS_OUT=$(DOCS_RUNS)/faults; cp $(DOCS_RUNS)/faults/faults.md docs/faults.md
 	$(PY) -m abs_hil.rig.results_page --sim
