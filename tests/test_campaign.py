@@ -252,3 +252,42 @@ def test_the_campaign_report_gives_the_track_and_the_excursions():
     assert x["runway_excursion_share"] == 0.25
     assert _lateral_cell(x).endswith("/ 30.00; 25.0 %")
     assert _lateral_cell(_figures_of([{k: v for k, v in r.items() if k != "max_abs_y_m"} for r in rows])) == "-"
+
+
+def test_a_real_time_replay_the_host_stalled_takes_half_the_scale(tmp_path, monkeypatch):
+    """A real-time replay that ends in exit 5 (real time not held) is landed again at half the
+    scale, at most twice; the tries are kept and named in replay.md. A stand-in rig gives the exit
+    codes: the bus path itself is tests/test_rig_vcan.py's."""
+    from abs_hil.campaign import replay as replay_mod
+    from abs_hil.exit_status import ExitStatus
+    from abs_hil.rig import calibration, orchestrator
+
+    c = read_campaign("campaigns/robustness.yaml")
+    variant = draw(c, 1)[0]
+    worst = {"landing": 0, "stop_time_s": 10.0, "stop_distance_m": 500.0, "max_slip_after_1s": 0.3,
+             **{k: variant[k] for k in c.vary}}
+    scales: list[float | None] = []
+
+    def rig(scn, run_dir, progress=False, time_scale=None):
+        scales.append(None if time_scale is None else time_scale.value)
+        stalled = time_scale is not None and time_scale.value > 0.03
+        return ({"reason": "real time not held" if stalled else "stopped", "stop_time_s": 10.0,
+                 "stop_distance_m": 500.0, "time_scale": None if time_scale is None else time_scale.value},
+                ExitStatus.REALTIME_NOT_HELD if stalled else ExitStatus.OK)
+
+    monkeypatch.setattr(orchestrator, "run_rig", rig)
+    monkeypatch.setattr(calibration, "resolve_time_scale",
+                        lambda scn, work: calibration.TimeScale(0.1, "auto", "calibrated"))
+    rows = replay_mod.replay(c, {"worst": [worst]}, 1, tmp_path)
+    assert scales == [None, 0.1, 0.05, 0.025]
+    real = rows[1]
+    assert real["mode"] == "realtime" and not real["flagged"] and real["bus"]["time_scale"] == 0.025
+    assert [t["time_scale"] for t in real["tries"]] == [0.1, 0.05]
+    assert "at time scale 0.025, real time not held at 0.1 nor 0.05" in (tmp_path / "replay.md").read_text()
+    # no further try past RETRIES: a host that stalls every scale leaves the row flagged, exit 5
+    scales.clear()
+    monkeypatch.setattr(calibration, "resolve_time_scale",
+                        lambda scn, work: calibration.TimeScale(0.5, "auto", "calibrated"))
+    rows = replay_mod.replay(c, {"worst": [worst]}, 1, tmp_path / "again")
+    assert scales == [None, 0.5, 0.25, 0.125]
+    assert rows[1]["flagged"] and rows[1]["exit_code"] == ExitStatus.REALTIME_NOT_HELD

@@ -16,10 +16,13 @@ log = logging.getLogger(__name__)
 
 TOLERANCE = 0.01
 EFFICIENCY = ("antiskid_efficiency_torque", "antiskid_efficiency_slip")
+# A real-time replay that the host stalled (exit 5) takes the rig's own remedy, a lower time scale:
+# at most this many more tries, each at half the scale before (the vcan tests do the same).
+RETRIES = 2
 
 
 def replay(c: Campaign, result: dict, k: int, out_dir: Path, caught: list | None = None) -> list[dict]:
-    from abs_hil.rig.calibration import resolve_time_scale
+    from abs_hil.rig.calibration import TimeScale, resolve_time_scale
     from abs_hil.rig.orchestrator import run_rig
 
     rows: list[dict] = []
@@ -37,6 +40,17 @@ def replay(c: Campaign, result: dict, k: int, out_dir: Path, caught: list | None
             run_dir = new_run_dir(f"landing{w['landing']}", mode, out_dir / f"landing{w['landing']}-{mode}")
             summary, code = run_rig(s_mode, run_dir, progress=False,
                                     time_scale=scale if mode == "realtime" else None)
+            tries: list[dict] = []
+            while mode == "realtime" and code == ExitStatus.REALTIME_NOT_HELD and len(tries) < RETRIES:
+                assert scale is not None
+                tries.append({"time_scale": scale.value, "reason": summary.get("reason")})
+                scale = TimeScale(scale.value / 2, "set", f"time scale {scale.value / 2:g} (half of "
+                                  f"{scale.value:g}, where real time was not held)")
+                log.info("replay landing %s: real time not held at %g; again at %g", w["landing"],
+                         tries[-1]["time_scale"], scale.value)
+                run_dir = new_run_dir(f"landing{w['landing']}", mode, out_dir / f"landing{w['landing']}-{mode}"
+                                      f"-{len(tries) + 1}")
+                summary, code = run_rig(s_mode, run_dir, progress=False, time_scale=scale)
             dev = {key: (summary[key] - w[key]) / w[key] if summary.get(key) is not None and w[key] else None
                    for key in ("stop_time_s", "stop_distance_m")}
             # A landing the engine did not stop either (exit 1) is compared like any other.
@@ -46,7 +60,7 @@ def replay(c: Campaign, result: dict, k: int, out_dir: Path, caught: list | None
                 key: w.get(key) for key in ("stop_time_s", "stop_distance_m", "max_slip_after_1s", *EFFICIENCY)},
                 "bus": {key: summary.get(key) for key in ("stop_time_s", "stop_distance_m", "max_slip_after_1s",
                                                           "realtime_held", "time_scale", *EFFICIENCY)},
-                "deviation": dev, "flagged": flagged, "run_dir": str(run_dir)})
+                "deviation": dev, "flagged": flagged, "run_dir": str(run_dir), "tries": tries})
             log.info("replay landing %s %s: %s", w["landing"], mode,
                      "FLAGGED" if flagged else f"within {TOLERANCE:.0%} of the engine")
     write_json(out_dir / "replay.json", {"tolerance": TOLERANCE, "replays": rows})
@@ -69,8 +83,18 @@ def markdown(rows: list[dict]) -> str:
         lines.append(f"| {r['landing']} | {r['mode']} | {e['stop_time_s']:.2f} s / {e['stop_distance_m']:.1f} m | "
                      f"{bus} | {_pct(d['stop_time_s'])}, {_pct(d['stop_distance_m'])} | {_efficiency(e)} | "
                      f"{_efficiency(b)} | "
-                     f"{'FLAGGED (exit ' + str(r['exit_code']) + ')' if r['flagged'] else 'agrees'} |")
+                     f"{'FLAGGED (exit ' + str(r['exit_code']) + ')' if r['flagged'] else 'agrees'}"
+                     f"{_tries(r)} |")
     return "\n".join(lines) + "\n"
+
+
+def _tries(r: dict) -> str:
+    """Where the host stalled a real-time replay first: the scales it was not held at."""
+    tried = r.get("tries") or []
+    if not tried:
+        return ""
+    scales = " nor ".join(f"{t['time_scale']:g}" for t in tried)
+    return f"; at time scale {r['bus']['time_scale']:g}, real time not held at {scales}"
 
 
 def _efficiency(side: dict) -> str:
