@@ -11,9 +11,9 @@ the array forms to the scalar functions and the batch to the scalar landing.
 
 Each landing stops on its own: a landing whose speed ends a frame below the stop speed lands that
 frame again on its scalar plant, which stops it at the very step; it then leaves the batch, and
-the arrays shrink. Once fewer than SCALAR_BELOW landings are left, the scalar plants integrate them
-all (numpy's fixed cost per call is then the larger). `abs-hil bench --only engine` measures the
-throughput against the scalar landing.
+the arrays shrink. Once fewer than SCALAR_BELOW landings are left (WHEELS_SCALAR_BELOW on the aircraft
+on its gear), the scalar plants integrate them all (numpy's fixed cost per call is then the larger).
+`abs-hil bench --only engine` measures the throughput against the scalar landing.
 
 The symmetric aircraft (identical mirror-placed wheels on a runway alike under both gears, no
 crosswind, on the centreline) is one wheel standing for all, as plant.py integrates it; runway
@@ -58,10 +58,17 @@ from plant_node.states import Region, regions_of
 SAME_ACROSS = ("plant.dt_s", "plant.frame_period_s", "controller.period_s")
 # Below this many landings left, the scalar plant's loop is cheaper than numpy's fixed cost per call
 # (30 calls a step at about 0.5 us each, against about 0.65 us a step for one scalar landing; on the
-# aircraft on its gear about 200 calls against about 22 us a step, measured: the same threshold).
+# aircraft on its gear see WHEELS_SCALAR_BELOW).
 SCALAR_BELOW = 24
+# The aircraft on its gear: about 100 calls a step (about 50 us) against about 8 us a step for one scalar
+# landing (measured on the split-crosswind campaign's variants).
+WHEELS_SCALAR_BELOW = 8
 LAW_ORDER = {"ablf": 0, "pbm": 1}
 CHECK_FRAMES = 500      # how often land_batch asks whether to stop early (0.5 s of a landing)
+# the ufunc behind np.clip (np.core before numpy 2), without its Python wrapper: a maximum and a minimum
+# in one call
+_clip: Any = getattr(np, "_core", None) or getattr(np, "core")
+_clip = _clip.umath.clip
 
 
 def supported(scn: Scenario) -> None:
@@ -263,11 +270,12 @@ class BatchResult:
                     ("antiskid_efficiency_slip", self.antiskid_efficiency_slip))}}
 
 
-def land_batch(scenarios: Sequence[Scenario], scalar_below: int = SCALAR_BELOW,
+def land_batch(scenarios: Sequence[Scenario], scalar_below: int | None = None,
                on_end: Callable[[np.ndarray, "BatchResult"], None] | None = None,
                should_stop: Callable[[], bool] | None = None) -> BatchResult:
     """Land every scenario; the result's arrays are in the order given. A batch (what is left of
-    it) smaller than `scalar_below` is integrated by the landings' scalar plants. `on_end` gets the
+    it) smaller than `scalar_below` (by default SCALAR_BELOW, or WHEELS_SCALAR_BELOW for the aircraft on
+    its gear) is integrated by the landings' scalar plants. `on_end` gets the
     indices of the landings that have just ended, and the result so far; `should_stop`, asked every
     CHECK_FRAMES frames, ends the batch early (the result's `ended` says which landings are in it).
 
@@ -305,7 +313,8 @@ def _group_of(scn: Scenario) -> tuple:
 
 
 def _land_group(scenarios: Sequence[Scenario], members: Sequence[int], key: tuple, acc: "Accumulator",
-                scalar: "ScalarPlants", scalar_below: int, on_end: Callable[[np.ndarray, "BatchResult"], None] | None,
+                scalar: "ScalarPlants", scalar_below: int | None,
+                on_end: Callable[[np.ndarray, "BatchResult"], None] | None,
                 should_stop: Callable[[], bool] | None) -> bool:
     """Land the scenarios numbered `members`, into `acc`; False if asked to stop."""
     base = scenarios[members[0]]
@@ -379,6 +388,8 @@ def _land_group(scenarios: Sequence[Scenario], members: Sequence[int], key: tupl
     noisy, late = bool((b["noise_sd"] > 0.0).any()), depth > 1
     acc.track(b["idx"], b["pt_x"], b["pt_y"], b["y_m"], b["psi"])     # the first row's lateral figures
     integrate = _integrate_wheels if wheels else _integrate
+    if scalar_below is None:
+        scalar_below = WHEELS_SCALAR_BELOW if wheels else SCALAR_BELOW
 
     frame_k = 0
     while b["idx"].size:
@@ -581,6 +592,8 @@ def _compact(b: dict[str, Any], keep: np.ndarray) -> dict[str, Any]:
     """The batch without the landings that have ended."""
     out: dict[str, Any] = {}
     for key, value in b.items():
+        if isinstance(value, FrameCache):        # made again for the landings left
+            continue
         if isinstance(value, Shared):
             out[key] = value
         else:
@@ -979,6 +992,8 @@ def _integrate_wheels(b: dict[str, Any], steps: int, dt: float, t0_s: float, sca
         _wheels_frame(b, steps, dt, scalar, moved)
         redo = np.flatnonzero(b["v"] < b["v_stop"])
     again = set(int(i) for i in redo)
+    if again:       # their surfaces are taken anew below: the frame's curve rows with them
+        b.pop("wheels_frame", None)
     for i, j, half, index in reversed(moved):        # the surfaces of the landings landed again, as they were
         if i in again:
             plant = scalar.at(int(b["idx"][i]))
@@ -1019,10 +1034,28 @@ def _nose_point(x: np.ndarray, y: np.ndarray, cp: np.ndarray, sp: np.ndarray, no
     return x + (nose_x * cp - touch_x), y + nose_x * sp
 
 
+class FrameCache:
+    """What the frames of a batch make once (buffers, constants): dropped when the batch is compacted or
+    when a landing's surfaces are taken again from its scalar plant."""
+
+    def __init__(self, value: Any):
+        self.value = value
+
+
 def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlants",
                   moved: list[tuple[int, int, str, int]]) -> None:
-    """`steps` steps of plant.py's `_advance_wheels` for every landing in place: its arithmetic in its
-    order on arrays (the sums over wheels wheel by wheel, gear by gear, in the scalar loop's order),
+    """`steps` steps of plant.py's `_advance_wheels` for every landing in place (`_wheels_stepper`'s, made
+    once for the batch as it is: its buffers and constants cost a few steps' calls)."""
+    cache = b.get("wheels_frame")
+    if cache is None:
+        cache = b["wheels_frame"] = FrameCache(_wheels_stepper(b, dt))
+    cache.value(steps, scalar, moved)
+
+
+def _wheels_stepper(b: dict[str, Any], dt: float) -> Callable[[int, "ScalarPlants", list], None]:
+    """The frame of the batch as it is, frame(steps, scalar, moved): `steps` steps of plant.py's
+    `_advance_wheels` for every landing in place, its arithmetic in its order on arrays (the sums over
+    wheels wheel by wheel, gear by gear, in the scalar loop's order),
     numpy's arctan2, sin, cos, exp and sqrt standing for math's (equal to the bit on this machine:
     tests/test_engine.py). A wheel onto another surface (along the runway, or across the centreline) is
     moved by its landing's scalar surfaces (_Surfaces.move_to), each move logged in `moved`, and takes
@@ -1030,320 +1063,371 @@ def _wheels_frame(b: dict[str, Any], steps: int, dt: float, scalar: "ScalarPlant
 
     At a few hundred landings numpy's fixed cost per call is most of a step, so the step makes as few
     calls as it can: the wheels' arrays are taken transposed (rows wheels, columns landings), so that a
-    landing's value broadcasts against them as it is and a wheel's row is a contiguous view made once;
-    the body's state is one (6, n) array (x, y, psi, r, u, v), and the values that get the same
-    operation are rows of one array, each operation one call into a buffer made once per frame. The
-    nose wheel's slip angle is one more row of the main wheels' (its y 0: u - r 0 is u)."""
+    landing's value broadcasts against them as it is; values that get the same operation are rows of one
+    buffer (made once for the batch), each operation one call on all of them. The nose wheel is one more
+    row of the main wheels' side-force arithmetic (its y 0, unbraked: its sqrt(1 - util^2) is 1, its slip
+    angle less the steer), so its load, limit and force come out of the same calls; the body's state is
+    one (8, n) array (x, y, r, psi, u, v, 1, steer)."""
     sc = b["sc"]
     n, count = b["ws"].shape
+    c = count
     left_j, right_j = b["gears"].value
     gears = (left_j, right_j)
-    mass, iz, track, nose_x, touch_x = b["mass"], b["iz"], b["track"], b["nose_x"], b["touch_x"]
-    weight, hc, ab, dtm = b["weight"], sc.hc, sc.ab, sc.dt_per_m
-    # the frame's constants per wheel row: same-shaped operands take numpy's plain loop (a broadcast
-    # one costs about a call more)
-    keep, radius, kw, tbt = (np.tile(a, (count, 1)) for a in (sc.wheel_keep, sc.radius_m, b["kw"],
-                                                               b["y"] * sc.wheel_torque))
-    steer_max, c_nose, rudder_per_steer = b["steer_max"], b["c_nose"], b["rudder_per_steer"]
+    mass, track, nose_x, touch_x = b["mass"], b["track"], b["nose_x"], b["touch_x"]
+    weight, hc, dtm = b["weight"], sc.hc, sc.dt_per_m
+    steer_max, rudder_per_steer = b["steer_max"], b["rudder_per_steer"]
     wind, half_rho_s = b["wind"], b["half_rho_s"]
-    nose_mu_star, nose_next, nose_left = b["nose_mu_star"], b["nose_next"], b["nose_left"]
+    nose_next, nose_left = b["nose_next"], b["nose_left"]
     nxt, left = b["nxt"], b["left"]
     windy = wind != 0.0
     any_wind, all_wind = bool(windy.any()), bool(windy.all())
-    neg_c_nose, neg_steer_max = -c_nose, -steer_max
-    where, atan2, sqrt, cos, sin, exp = np.where, np.arctan2, np.sqrt, np.cos, np.sin, np.exp
-    minimum, maximum, copyto = np.minimum, np.maximum, np.copyto
+    neg_steer_max = -steer_max
+    atan2, sqrt, cos, sin, exp = np.arctan2, np.sqrt, np.cos, np.sin, np.exp
+    maximum, copyto, clip, greater = np.maximum, np.copyto, _clip, np.greater
     mul, add, sub, div, neg = np.multiply, np.add, np.subtract, np.divide, np.negative
     rows_of = lambda a: np.ascontiguousarray(a.T)  # noqa: E731
-    # per wheel (rows), per landing (columns); the nose as the last row of (y, x) for its slip angle
-    yx = np.empty((2, count + 1, n))
-    yx[0, :count], yx[1, :count], yx[0, count], yx[1, count] = rows_of(b["ys"]), rows_of(b["xs"]), 0.0, nose_x
-    ys, xs = yx[0, :count], yx[1, :count]
-    shares, split, neg_corner = rows_of(b["shares"]), rows_of(b["split"]), rows_of(-b["corner"])
+    # the frame's constants per wheel row: same-shaped operands take numpy's plain loop (a broadcast
+    # one costs about a call more)
+    radius, tbt = np.tile(sc.radius_m, (c, 1)), np.empty((c, n))
+    # Per wheel row (the nose the last): W = (limit, side force, yaw moment, brake force, w) and
+    # K = (mu*, -C, 0, mu), so that K times the loads is (mu* N, -C N, -, mu N) in one call
+    W = np.empty((5, c + 1, n))
+    W[4, :c] = b["ws"].T
+    ws = W[4, :c]           # in place from here on (the batch's own array is the frame's start, kept)
+    K = np.zeros((4, c + 1, n))
+    K[1, :c], K[1, c] = -b["corner"].T, -b["c_nose"]
+    mu = K[3, :c]
+    ab_rows = np.empty((2, c + 1, n))       # (sqrt(1 - util^2), slip angle): the nose's 1, its angle less steer
+    ab_rows[0, c] = 1.0
+    root, alpha_all = ab_rows[0, :c], ab_rows[1]
+    alpha_n = alpha_all[c]
+    # (-y, x) per wheel and the nose's (0, nose_x): (u, v) + r (-y, x) is (u - r y, v + r x) in one call
+    yx = np.empty((2, c + 1, n))
+    yx[0, :c], yx[1, :c], yx[0, c], yx[1, c] = -b["ys"].T, b["xs"].T, 0.0, nose_x
+    xy = np.stack([rows_of(b["xs"]), rows_of(b["ys"])])
+    # ((shares, mean mu), (moved load, mu_d)): times main and summed, (N_j before the clamp, brake)
+    sh = np.empty((2, c + 1, n))
+    sh[0, :c] = b["shares"].T
+    moved_n, mean_mu, mu_d = sh[1, :c], sh[0, c], sh[1, c]
+    split = rows_of(b["split"])
+    kwk = np.stack([np.tile(b["kw"], (c, 1)), np.tile(sc.wheel_keep, (c, 1))])   # against (fb, w)
+    c1, c2, lstar = np.empty((c, n)), np.empty((c, n)), np.empty((c, n))
+    nc2c3 = np.empty((2, c, n))             # (-c2, c3): Burckhardt's two products with lambda in one call
+    is_burck = np.empty((c, n), dtype=bool)
 
-    def curves() -> tuple:
-        """The wheels' curve constants as rows (again after a move)."""
+    def curves() -> tuple[bool, bool]:
+        """The wheels' curve constants into their rows (again after a move), and which kinds there are."""
         kind = b["kind"]
-        return (bool((kind == 0).any()), bool((kind == 1).any()), rows_of(kind == 1), rows_of(b["c1"]),
-                rows_of(b["c2"]), rows_of(-b["c2"]), rows_of(b["c3"]), rows_of(b["mstar"]), rows_of(b["lstar"]))
-    paper, burck, is_burck, c1, c2, neg_c2, c3, mstar, lstar = curves()
+        burck_rows = kind == 1
+        is_burck[...] = burck_rows.T
+        c1[...], c2[...], lstar[...] = b["c1"].T, b["c2"].T, b["lstar"].T
+        nc2c3[0], nc2c3[1] = -b["c2"].T, b["c3"].T
+        K[0, :c], K[0, c] = b["mstar"].T, b["nose_mu_star"]
+        return bool((kind == 0).any()), bool(burck_rows.any())
+    paper, burck = curves()
     # per landing, stacked where the step applies one operation to several: eq. (1)'s load, eq. (4)'s
-    # force and the lift (lift_k u u as (u lift_k + 0) u + 0: the same bits, u > 0) as one polynomial
-    # in u; the pilot's gains on (y, psi, r); the aerodynamic coefficients per q S as (side, yaw) pairs
-    k2 = np.stack([sc.load2, sc.force2, b["lift_k"]])
+    # force and the weight less the lift (weight - lift_k u u as (u (-lift_k) + 0) u + weight: the same
+    # bits, u > 0) as one polynomial in u, with ab after them; the pilot's gains on (y, r, psi); the
+    # aerodynamic coefficients per q S
+    k2 = np.stack([sc.load2, sc.force2, -b["lift_k"]])
     k1 = np.stack([sc.load1, sc.force1, np.zeros(n)])
-    k0 = np.stack([sc.load0, sc.force0, np.zeros(n)])
+    k0 = np.stack([sc.load0, sc.force0, weight])
+    pab = np.empty((4, n))
+    pab[3] = sc.ab
+    poly, ab_load, force_unlifted = pab[0:3], pab[3::-3], pab[1:3]     # (ab, load_num), (force, weight - lift)
+    hc2 = np.stack([hc, -hc])               # (ab + hc mean_mu, load_num - hc mu_d) in one add
     # -(ky y + kpsi psi + kr r) as -ky y + -kpsi psi + -kr r: the same bits (but the sign of a sum that is
     # exactly 0 with terms that are not, which nothing here turns into a number)
-    neg_gains = -np.stack([b["ky"], b["kpsi"], b["kr"]])
-    aero_beta, aero_rudder = np.stack([b["cy"], b["cn_b"]]), np.stack([b["cy_r"], b["cn_r"]])
+    neg_gains = -np.stack([b["ky"], b["kr"], b["kpsi"]])
+    aero4 = np.stack([np.stack([b["cy"], b["cn_b"]]), np.stack([b["cy_r"], b["cn_r"]])])   # (beta, rudder) rows
     nose_arm = np.stack([np.ones(n), nose_x])       # the nose's side force and its moment: fn_y (1, nose_x)
     nose_shift = np.stack([touch_x, np.zeros(n)])
-    s = np.stack([b["x"], b["y_m"], b["psi"], b["r"], b["v"], b["vl"]])
-    x, y, psi, r, u, vl = s
-    ay = b["ay"].copy()
-    ws = rows_of(b["ws"])       # in place from here on (the batch's own array is the frame's start, kept)
-    ang = np.stack([psi, b["steer"]])       # (psi, the step's steer): their sines and cosines in one call
-    steer = ang[1]
-    # sin, cos of (psi, steer): (sp, ss, cp, cs)
-    trig = np.empty((4, n))
+    iz_mass = np.stack([b["iz"], mass])
+    # the body (x, y, r, psi, u, v, 1, steer): (u, v, 1) r is (u r, v r, r) in one call
+    body = np.stack([b["x"], b["y_m"], b["r"], b["psi"], b["v"], b["vl"], np.ones(n), b["steer"]])
+    x, y, r, psi, u, vl, _, steer = body
+    ang = body[3::4]                        # (psi, steer): their sines and cosines in one call each
+    uv1 = body[4:6, None]
+    # The rates and loads, g: x', y', r' = mz / iz, psi' = r, u' less du = v r, and u r (v's), each times
+    # dt, and du, fy times dtm (rows 0-7: one call); mz; each wheel's load and the nose's (rows 9 to 9 + c);
+    # ay = fy / m
+    g = np.empty((11 + c, n))
+    g[10 + c] = b["ay"]
+    q, ay, r_ay, fm = g[:6], g[10 + c], g[2:11 + c:8 + c], g[7:9]
+    loads, nose_load = g[9:10 + c], g[9 + c]
+    du_nose = g[6:10 + c:3 + c]             # (du before dtm, nose load): force - brake, weight - lift - main
+    rates, dt_dtm = g[0:8], np.concatenate([np.full((6, n), dt), np.stack([dtm, dtm])])
+    trig = np.empty((4, n))                 # sin, cos of (psi, steer): (sp, ss, cp, cs)
     sp, ss, cp, cs = trig
-    sp_cp, cp_sp, sin_ang, cos_ang = trig[0:3:2], trig[2::-2], trig[0:2], trig[2:4]
-    t1, t2, mu, lam, moved_n, nj, fb, limit = (np.empty((count, n)) for _ in range(8))
-    past = np.empty((count, n), dtype=bool)
-    ryx, uj_all, num = np.empty((2, count + 1, n)), np.empty((count + 1, n)), np.empty((count + 1, n))
-    alpha_all = np.empty((count + 1, n))
-    uj, alpha, alpha_n = uj_all[:count], alpha_all[:count], alpha_all[count]
-    both = np.empty((2, count, n))          # each wheel's side force and yaw moment
-    fs, m_term = both
-    wheel_t1, wheel_both = list(t1), [both[:, j] for j in range(count)]
+    sp_cp, cp_sp, ss_cs, sin_ang, cos_ang = trig[0:3:2], trig[2::-2], trig[1::2], trig[0:2], trig[2:4]
+    t1, lam = np.empty((c, n)), np.empty((c, n))
+    past = np.empty((c, n), dtype=bool)
+    over = np.empty((c + 1, n), dtype=bool)
+    ryx, un = np.empty((2, c + 1, n)), np.empty((2, c + 1, n))
+    uj = un[0, :c]
+    bl, smu, mt, t2w = (np.empty((2, c, n)) for _ in range(4))
+    nlim, nj_brake = np.empty((c + 1, n)), np.empty((c + 2, n))
+    nj_raw, main, brake_main = nj_brake[:c], nj_brake[c + 1], nj_brake[c:c + 2]   # (brake, main) rows c, c + 1
+    nj_brake = nj_brake[:c + 1]
+    fs_m = W[1:3, :c]                       # each wheel's side force and yaw moment
+    fs, m_term = W[1], W[2, :c]
+    fn = fs[c]
     m = len(left_j)
-    if left_j == list(range(m)) and right_j == list(range(m, count)):
+    block = left_j == list(range(m)) and right_j == list(range(m, c))
+    if block:
         # each gear's wheels a block of rows (the usual numbering): the j-th wheel of both gears one view,
         # so that one call adds on both gears
-        t1_gears = [t1.reshape(2, m, n)[:, j] for j in range(m)]
-        both_gears = [both.reshape(2, 2, m, n)[:, :, j] for j in range(m)]
-    else:
-        t1_gears = both_gears = []
-    poly, mm, hmm, gs = np.empty((3, n)), np.empty((2, n)), np.empty((2, n)), np.empty((3, n))
-    load_num, force, lift = poly
-    mu_d, mean_mu = mm
-    main, brake, nose_load, fn, lim_n, neg_lim, qs, beta, rudder, du, v_new, transfer = (
-        np.empty(n) for _ in range(12))
-    wsc, uv_a, sq, aero, aero2, fm, fm0 = (np.empty((2, n)) for _ in range(7))
-    fn_y, fn_s, rate = np.empty(n), np.empty(n), np.empty(n)
-    q = np.empty((6, n))        # x', y', psi' = r, r' = mz / iz, u' less du = v r, and u r (v's), each times dt
+        mu_gears = [smu[0, j::m] for j in range(m)]
+        both_gears = [fs_m[:, j::m] for j in range(m)]
+        (mu_g0, mu_g1, *mu_g_rest), (both_g0, both_g1, *both_g_rest) = mu_gears, both_gears
+    wheel_smu, wheel_both = list(smu[0]), [fs_m[:, j] for j in range(c)]
+    gp, gs2 = np.empty((2, n)), np.empty((2, 2, n))
+    qs, transfer = np.empty(n), np.empty(n)
+    hmm, lb, fnsc, wsc, uv_a, sq, aero, aero2, fm0, uc, vs = (np.empty((2, n)) for _ in range(11))
+    fn_s, fn_y = fnsc
+    br = np.empty((2, n))                   # (beta, rudder)
+    beta, rudder = br
+    br1 = br[:, None]
+    a4 = np.empty((2, 2, n))
+    total = np.empty((2, n))
+    gs = np.empty((3, n))
     nose_pt = np.empty((2, n))
     nose_dn, nose_en = nose_pt
-    onto_n, across = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+    onto_n = np.empty((2, n), dtype=bool)   # along, across
+
+    # every view the steps use, made once (indexing costs about a tenth of a call)
+    sh_rows, sh_sums, sh0, sh1, mu_moved = sh[:, :c], sh[:, c], sh[0], sh[1], smu[1]
+    lb0, lb1 = lb
+    gp0, gp1 = gp
+    nj, mstar = loads[:c], K[0, :c]
+    w4, w2, limit, fs_fb, fb_w = W[0:4], W[0:2], W[0], W[1::2, :c], W[3:5, :c]
+    un0, un1 = un
+    mt0, mt1 = mt
+    t2w0, t2w1 = t2w
+    gs2_left, gs2_right = gs2[:, 0], gs2[:, 1]
+    uv, s5, xy_body, y_r_psi, uv_one = body[4:6], body[0:5], body[0:2], body[1:4], body[4:7]
+    ua, va = uv_a
+    sq0, sq1 = sq
+    a4_beta, a4_rudder = a4
+    aero_rudder = aero4[1]
+    du_raw, du_v, v_new, mz_fy = g[6], g[6:8], g[7], g[8:6:-1]
+    uc0, uc1 = uc
+    vs0, vs1 = vs
+    q0, q1, q5, q_ur_vr_r, q5_rows = q[0], q[1], q[5], q[5:2:-1], q[0:5]
+    gs_y, gs_r, gs_psi = gs
+    bl0, bl1 = bl
+    along_n, across_n = onto_n
+    add_reduce, greater_equal, less, not_equal, count_nonzero = (np.add.reduce, np.greater_equal, np.less,
+                                                                 np.not_equal, np.count_nonzero)
 
     def pilot() -> None:
-        """lateral.pilot_steering_rad into `steer`: -(ky y + kpsi psi + kr r) within +-steer_max (np.maximum
-        and np.minimum are the scalar's tests but in the sign of a zero where steer_max is 0)."""
-        mul(neg_gains, s[1:4], gs)
-        add(gs[0], gs[1], steer)
-        add(steer, gs[2], steer)
-        maximum(steer, neg_steer_max, out=steer)
-        minimum(steer, steer_max, out=steer)
+        """lateral.pilot_steering_rad into `steer`: -(ky y + kpsi psi + kr r) within +-steer_max (numpy's clip
+        is the scalar's tests but in the sign of a zero where steer_max is 0)."""
+        mul(neg_gains, y_r_psi, gs)
+        add(gs_y, gs_psi, steer)
+        add(steer, gs_r, steer)
+        clip(steer, neg_steer_max, steer_max, steer)
 
     def angles() -> None:
-        copyto(ang[0], psi)
         sin(ang, sin_ang)
         cos(ang, cos_ang)
-    pilot()
-    angles()
-    # The rows whose wheels can reach another surface within the frame: a point of the aircraft moves
-    # along or across the runway by less than twice (|u| + |v|) times the frame plus its arm times the
-    # heading's change, (|r| + 1 rad/s) times the frame (the yaw rate cannot change by 1 rad/s in a frame).
-    frame_s = steps * dt
-    reach = 2.0 * (np.abs(u) + np.abs(vl)) * frame_s + b["span"] * (np.abs(r) + 1.0) * frame_s
-    dj, ej = _main_points(x, y, cp, sp, b["xs"], b["ys"])
-    dn, en = _nose_point(x, y, cp, sp, nose_x, touch_x)
-    # the main wheels' and the nose wheel's apart: the nose runs on the centreline, near a split
-    # runway's line all the way, and its look is the cheaper
-    near = np.flatnonzero(((nxt - dj <= reach[:, None]) | (np.abs(ej) <= reach[:, None])).any(axis=1))
-    near_n = (nose_next - dn <= reach) | (np.abs(en) <= reach)
-    look_n = bool(near_n.any())
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for k_step in range(steps):
-            mul(u, k2, poly)                                           # M of eq. (1), eq. (2); eq. (4)'s; lift
-            add(poly, k1, poly)
-            mul(poly, u, poly)
-            add(poly, k0, poly)
-            mul(r, yx, ryx)                                            # r y_j, r x_j
-            sub(u, ryx[0], uj_all)                                     # u - r y_j
-            add(vl, ryx[1], num)                                       # v + r x_j
-            mul(radius, ws, t1)
-            sub(uj, t1, t1)
-            div(t1, uj, lam)
-            # eq. (6), clamped to [0, 1] (np.maximum and np.minimum differ from the scalar's tests only in
-            # the sign of a zero, which no sum or product here turns into a number)
-            maximum(lam, 0.0, out=lam)
-            minimum(lam, 1.0, out=lam)
-            if paper:                                                   # eq. (7): c1 lj / (c2 + lj lj)
-                mul(lam, lam, t1)
-                add(c2, t1, t1)
-                mul(c1, lam, mu)
-                div(mu, t1, mu)
-            if burck:                                                   # c1 (1 - exp(-c2 lj)) - c3 lj
-                mul(neg_c2, lam, t1)
-                exp(t1, t1)
-                sub(1.0, t1, t1)
-                mul(c1, t1, t1)
-                mul(c3, lam, t2)
-                if paper:
-                    sub(t1, t2, t1)
-                    copyto(mu, t1, where=is_burck)
+
+    def frame(steps: int, scalar: "ScalarPlants", moved: list[tuple[int, int, str, int]]) -> None:
+        nonlocal paper, burck
+        # the batch's state at the frame's start (its own arrays stay that, kept)
+        ws[...] = b["ws"].T
+        body[0], body[1], body[2], body[3], body[4], body[5], body[7] = (
+            b["x"], b["y_m"], b["r"], b["psi"], b["v"], b["vl"], b["steer"])
+        ay[...] = b["ay"]
+        tbt[...] = b["y"] * sc.wheel_torque
+        pilot()
+        angles()
+        # The rows whose wheels can reach another surface within the frame: a point of the aircraft moves
+        # along or across the runway by less than twice (|u| + |v|) times the frame plus its arm times the
+        # heading's change, (|r| + 1 rad/s) times the frame (the yaw rate cannot change by 1 rad/s in a frame).
+        frame_s = steps * dt
+        reach = 2.0 * (np.abs(u) + np.abs(vl)) * frame_s + b["span"] * (np.abs(r) + 1.0) * frame_s
+        dj, ej = _main_points(x, y, cp, sp, b["xs"], b["ys"])
+        dn, en = _nose_point(x, y, cp, sp, nose_x, touch_x)
+        # the main wheels' and the nose wheel's apart: the nose runs on the centreline, near a split
+        # runway's line all the way, and its look is the cheaper
+        near = np.flatnonzero(((nxt - dj <= reach[:, None]) | (np.abs(ej) <= reach[:, None])).any(axis=1))
+        near_n = (nose_next - dn <= reach) | (np.abs(en) <= reach)
+        look_n = bool(near_n.any())
+        xs_near, ys_near, nxt_near, left_near = b["xs"][near], b["ys"][near], nxt[near], left[near]
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            for k_step in range(steps):
+                mul(u, k2, poly)                                           # M of eq. (1), eq. (2); eq. (4)'s; lift
+                add(poly, k1, poly)
+                mul(poly, u, poly)
+                add(poly, k0, poly)
+                mul(mass, ay, transfer)                                     # gear.lateral_load_transfer_n
+                mul(transfer, hc, transfer)
+                div(transfer, track, transfer)
+                mul(transfer, split, moved_n)
+                mul(r, yx, ryx)                                            # u - r y_j, v + r x_j
+                add(uv1, ryx, un)
+                mul(radius, ws, t1)
+                sub(uj, t1, t1)
+                div(t1, uj, lam)
+                # eq. (6), clamped to [0, 1] (numpy's clip differs from the scalar's tests only in the sign of a
+                # zero, which no sum or product here turns into a number)
+                clip(lam, 0.0, 1.0, lam)
+                if paper:                                                   # eq. (7): c1 lj / (c2 + lj lj)
+                    mul(lam, lam, t1)
+                    add(c2, t1, t1)
+                    mul(c1, lam, mu)
+                    div(mu, t1, mu)
+                if burck:                                                   # c1 (1 - exp(-c2 lj)) - c3 lj
+                    mul(nc2c3, lam, bl)
+                    exp(bl0, bl0)
+                    sub(1.0, bl0, bl0)
+                    mul(c1, bl0, bl0)
+                    if paper:
+                        sub(bl0, bl1, bl0)
+                        copyto(mu, bl0, where=is_burck)
+                    else:
+                        sub(bl0, bl1, mu)
+                mul(sh_rows, mu, smu)                                     # sh_j mu_j, mu_j (transfer s_j)
+                # gear by gear: equal pairs sum exactly (the scalar's 0.0 + a first term changes only the sign
+                # of a zero)
+                if block:
+                    add(mu_g0, mu_g1, gp)
+                    for view in mu_g_rest:
+                        add(gp, view, gp)
+                    add(gp0, gp1, mean_mu)
                 else:
-                    sub(t1, t2, mu)
-            mul(shares, mu, t1)
-            # gear by gear: equal pairs sum exactly (the scalar's 0.0 + a first term changes only the sign
-            # of a zero)
-            if t1_gears:
-                parts = t1_gears[0]
-                for view in t1_gears[1:]:
-                    parts = parts + view
-                add(parts[0], parts[1], mean_mu)
-            else:
-                part = [wheel_t1[half_j[0]] for half_j in gears]
-                for g, half_j in enumerate(gears):
-                    for j in half_j[1:]:
-                        part[g] = part[g] + wheel_t1[j]
-                add(part[0], part[1], mean_mu)
-            mul(mass, ay, transfer)                                     # gear.lateral_load_transfer_n
-            mul(transfer, hc, transfer)
-            div(transfer, track, transfer)
-            mul(transfer, split, moved_n)
-            mul(mu, moved_n, t1)
-            add(wheel_t1[0], wheel_t1[1], mu_d)                         # wheel by wheel
-            for j in range(2, count):
-                add(mu_d, wheel_t1[j], mu_d)
-            mul(hc, mm, hmm)                                            # gear.main_gear_load_wheels_n
-            sub(load_num, hmm[0], main)
-            add(hmm[1], ab, brake)
-            div(main, brake, main)
-            mul(mean_mu, main, brake)                                   # sum_i mu_i N_i
-            add(brake, mu_d, brake)
-            mul(shares, main, nj)                                       # gear.wheel_load_n
-            add(nj, moved_n, nj)
-            maximum(nj, 0.0, out=nj)
-            mul(mu, nj, fb)
-            atan2(num, uj_all, alpha_all)                               # lateral.slip_angle_rad, the nose's too
-            div(mu, mstar, t1)                                          # lateral.braking_utilisation
-            np.greater(lam, lstar, past)
-            copyto(t1, 1.0, where=past)
-            mul(t1, t1, t1)
-            sub(1.0, t1, t1)
-            maximum(t1, 0.0, out=t1)                                    # 0 where the friction is all taken
-            sqrt(t1, t1)
-            mul(mstar, nj, limit)
-            mul(limit, t1, limit)
-            mul(neg_corner, nj, fs)                                     # lateral.tyre_side_force_n
-            mul(fs, alpha, fs)
-            neg(limit, t1)
-            maximum(fs, t1, out=fs)
-            minimum(fs, limit, out=fs)                                  # within the limit (>= 0)
-            mul(xs, fs, m_term)                                         # x F_y - y F_x, F_x = -mu N:
-            mul(ys, fb, t1)                                             # x F_y - y (-fb) is x F_y + y fb
-            add(m_term, t1, m_term)
-            # the side force and the yaw moment summed together, gear by gear in the scalar's order
-            if both_gears:
-                gear_sum = both_gears[0]
-                for view in both_gears[1:]:
-                    gear_sum = gear_sum + view
-                total = gear_sum[:, 0] + gear_sum[:, 1]                 # (side, moment)
-            else:
-                gear_sums = []
-                for half_j in gears:
-                    gear_sum = wheel_both[half_j[0]]
-                    for j in half_j[1:]:
-                        gear_sum = gear_sum + wheel_both[j]
-                    gear_sums.append(gear_sum)
-                total = gear_sums[0] + gear_sums[1]
-            mul(ws, keep, t1)                                           # w + dt dw/dt, eq. (5)
-            mul(fb, kw, t2)
-            add(t1, t2, t1)
-            sub(t1, tbt, t1)
-            maximum(t1, 0.0, out=ws)
-            sub(weight, lift, nose_load)                                # eq. (1), second line
-            sub(nose_load, main, nose_load)
-            sub(alpha_n, steer, fn)
-            mul(neg_c_nose, nose_load, lim_n)
-            mul(lim_n, fn, fn)
-            mul(nose_mu_star, nose_load, lim_n)
-            neg(lim_n, neg_lim)
-            fn = where(fn > lim_n, lim_n, where(fn < neg_lim, neg_lim, fn))
-            mul(fn, cs, fn_y)                                           # fn cos(steer)
-            mul(fn, ss, fn_s)                                           # fn sin(steer), -fn_x
-            mul(steer, rudder_per_steer, rudder)                        # lateral.pilot_rudder_rad
-            mul(nose_arm, fn_y, fm)                                     # side + fn_y, moment + nose_x fn_y
-            add(total, fm, fm)
-            if any_wind:                                                # lateral.crosswind_side_force_and_moment
-                mul(wind, sp_cp, wsc)                                   # ua, va = u - wind sp, v - wind cp
-                sub(s[4:6], wsc, uv_a)
-                atan2(uv_a[1], uv_a[0], beta)
-                mul(uv_a, uv_a, sq)
-                add(sq[0], sq[1], qs)
-                mul(half_rho_s, qs, qs)
-                mul(qs, aero_beta, aero)                                # (qs cy beta + qs cy_r rudder, ...)
-                mul(aero, beta, aero)
-                mul(qs, aero_rudder, aero2)
-                mul(aero2, rudder, aero2)
-                add(aero, aero2, aero)
-            if not all_wind:    # the rudder alone: exactly 0 while the pilot holds no pedal
-                mul(s[4:6], s[4:6], sq)                                 # lateral.rudder_side_force_and_moment
-                add(sq[0], sq[1], qs)
-                mul(half_rho_s, qs, qs)
-                mul(qs, aero_rudder, aero2)
-                mul(aero2, rudder, aero2)
-                add(fm, aero2, fm0)
-            if all_wind:
-                add(fm, aero, fm)
-            elif any_wind:
-                add(fm, aero, fm)
-                copyto(fm, fm0, where=~windy)
-            else:
-                copyto(fm, fm0)
-            sub(force, brake, du)                                       # dt F_x / m, eq. (4)
-            sub(du, fn_s, du)                                           # + fn_x, -fn sin(steer)
-            mul(du, dtm, du)
-            # lateral.runway_velocity_mps, lateral.body_accelerations: every rate times dt in one call
-            mul(u, cp, q[0])                                            # u cp - v sp
-            mul(vl, sp, rate)
-            sub(q[0], rate, q[0])
-            mul(u, sp, q[1])                                            # u sp + v cp
-            mul(vl, cp, rate)
-            add(q[1], rate, q[1])
-            copyto(q[2], r)
-            div(fm[1], iz, q[3])
-            mul(s[4:6], r, q[5:3:-1])                                   # u r, v r
-            mul(q, dt, q)
-            mul(fm[0], dtm, v_new)                                      # v + (fy dtm - u r dt)
-            sub(v_new, q[5], v_new)
-            add(u, du, u)                                               # u + du + v r dt
-            add(s[0:5], q[0:5], s[0:5])                                 # x, y, psi, r, u
-            add(vl, v_new, vl)
-            div(fm[0], mass, ay)
-            if k_step + 1 < steps:          # the next step's steer (the last one's stays, the body's)
-                pilot()
-            angles()
-            moves = False
-            # onto another surface: along the runway, or across the centreline (lateral.point_on_runway_m,
-            # a main wheel's x being touch_x: exactly x while psi = 0), on the rows near one
-            if near.size:
-                dj, ej = _main_points(x[near], y[near], cp[near], sp[near], b["xs"][near], b["ys"][near])
-                onto = (dj >= nxt[near]) | ((ej < 0.0) != left[near])
-                if onto.any():
-                    for k, j in zip(*np.nonzero(onto)):
-                        i = near[k]
+                    part = [wheel_smu[half_j[0]] for half_j in gears]
+                    for g, half_j in enumerate(gears):
+                        for j in half_j[1:]:
+                            part[g] = part[g] + wheel_smu[j]
+                    add(part[0], part[1], mean_mu)
+                add_reduce(mu_moved, axis=0, out=mu_d)                     # wheel by wheel, in order
+                mul(hc2, sh_sums, hmm)                                     # gear.main_gear_load_wheels_n
+                add(ab_load, hmm, lb)
+                div(lb1, lb0, main)
+                mul(sh0, main, nj_brake)                                  # gear.wheel_load_n; sum_i mu_i N_i
+                add(nj_brake, sh1, nj_brake)
+                maximum(nj_raw, 0.0, out=nj)
+                sub(force_unlifted, brake_main, du_nose)                    # force - brake; eq. (1)'s second line
+                atan2(un1, un0, alpha_all)                              # lateral.slip_angle_rad, the nose's too
+                sub(alpha_n, steer, alpha_n)
+                div(mu, mstar, t1)                                       # lateral.braking_utilisation
+                greater(lam, lstar, past)
+                copyto(t1, 1.0, where=past)
+                mul(t1, t1, t1)
+                sub(1.0, t1, t1)
+                maximum(t1, 0.0, out=t1)                                    # 0 where the friction is all taken
+                sqrt(t1, root)
+                mul(K, loads, w4)                                       # mu* N, -C N, -, mu N
+                mul(w2, ab_rows, w2)                                # the limit; lateral.tyre_side_force_n
+                # within +-limit, as the scalar's tests: above it the limit, else no less than -limit (the
+                # nose's too, whose limit could be negative)
+                neg(limit, nlim)
+                greater(fs, limit, over)
+                maximum(fs, nlim, out=fs)
+                copyto(fs, limit, where=over)
+                mul(xy, fs_fb, mt)                                    # x F_y - y F_x, F_x = -mu N:
+                add(mt0, mt1, m_term)                                   # x F_y - y (-fb) is x F_y + y fb
+                # the side force and the yaw moment summed together, gear by gear in the scalar's order
+                if block:
+                    add(both_g0, both_g1, gs2)
+                    for view in both_g_rest:
+                        add(gs2, view, gs2)
+                    add(gs2_left, gs2_right, total)                        # (side, moment)
+                else:
+                    gear_sums = []
+                    for half_j in gears:
+                        gear_sum = wheel_both[half_j[0]]
+                        for j in half_j[1:]:
+                            gear_sum = gear_sum + wheel_both[j]
+                        gear_sums.append(gear_sum)
+                    add(gear_sums[0], gear_sums[1], total)
+                mul(fb_w, kwk, t2w)                                   # w + dt dw/dt, eq. (5)
+                add(t2w1, t2w0, t1)
+                sub(t1, tbt, t1)
+                maximum(t1, 0.0, out=ws)
+                mul(fn, ss_cs, fnsc)                                        # fn sin(steer) (-fn_x), fn cos(steer)
+                mul(steer, rudder_per_steer, rudder)                        # lateral.pilot_rudder_rad
+                mul(nose_arm, fn_y, fm)                                     # side + fn_y, moment + nose_x fn_y
+                add(total, fm, fm)
+                if any_wind:                                                # lateral.crosswind_side_force_and_moment
+                    mul(wind, sp_cp, wsc)                                   # ua, va = u - wind sp, v - wind cp
+                    sub(uv, wsc, uv_a)
+                    atan2(va, ua, beta)
+                    mul(uv_a, uv_a, sq)
+                    add(sq0, sq1, qs)
+                    mul(half_rho_s, qs, qs)
+                    mul(qs, aero4, a4)                                      # ((qs cy, qs cn_b), (qs cy_r, qs cn_r))
+                    mul(a4, br1, a4)                                        # times (beta, rudder)
+                    add(a4_beta, a4_rudder, aero)
+                if not all_wind:    # the rudder alone: exactly 0 while the pilot holds no pedal
+                    mul(uv, uv, sq)                                         # lateral.rudder_side_force_and_moment
+                    add(sq0, sq1, qs)
+                    mul(half_rho_s, qs, qs)
+                    mul(qs, aero_rudder, aero2)
+                    mul(aero2, rudder, aero2)
+                    add(fm, aero2, fm0)
+                if all_wind:
+                    add(fm, aero, fm)
+                elif any_wind:
+                    add(fm, aero, fm)
+                    copyto(fm, fm0, where=~windy)
+                else:
+                    copyto(fm, fm0)
+                sub(du_raw, fn_s, du_raw)                                   # eq. (4): + fn_x, -fn sin(steer)
+                # lateral.runway_velocity_mps, lateral.body_accelerations: every rate times dt in one call
+                mul(u, cp_sp, uc)                                           # u cp - v sp, u sp + v cp
+                mul(vl, sp_cp, vs)
+                sub(uc0, vs0, q0)
+                add(uc1, vs1, q1)
+                div(mz_fy, iz_mass, r_ay)                                   # mz / iz, and ay = fy / m
+                mul(uv_one, r, q_ur_vr_r)                                   # u r, v r, r
+                mul(rates, dt_dtm, rates)                                   # the rates times dt; du, fy dtm
+                sub(v_new, q5, v_new)                                       # v + (fy dtm - u r dt)
+                add(uv, du_v, uv)
+                add(s5, q5_rows, s5)                                        # x, y, r, psi, u (+ v r dt)
+                if k_step + 1 < steps:          # the next step's steer (the last one's stays, the body's)
+                    pilot()
+                angles()
+                moves = False
+                # onto another surface: along the runway, or across the centreline (lateral.point_on_runway_m,
+                # a main wheel's x being touch_x: exactly x while psi = 0), on the rows near one
+                if near.size:
+                    dj, ej = _main_points(x[near], y[near], cp[near], sp[near], xs_near, ys_near)
+                    onto = (dj >= nxt_near) | ((ej < 0.0) != left_near)
+                    if onto.any():
+                        for k, j in zip(*np.nonzero(onto)):
+                            i = near[k]
+                            plant = scalar.at(int(b["idx"][i]))
+                            sf = plant.surfaces[j]
+                            half, index = sf.half, sf.index
+                            if sf.move_to(float(dj[k, j]), float(ej[k, j]), one_step=True):
+                                moved.append((int(i), int(j), half, index))
+                                _surfaces_of(b, int(i), plant, (int(j),), nose=False)
+                                moves = True
+                if look_n:
+                    # on every row, cheaper than taking the near ones; then only the near ones moved
+                    mul(nose_x, cp_sp, nose_pt)                             # x + (nose_x cp - touch_x),
+                    sub(nose_pt, nose_shift, nose_pt)                       # y + (nose_x sp - 0)
+                    add(xy_body, nose_pt, nose_pt)
+                    greater_equal(nose_dn, nose_next, along_n)
+                    less(nose_en, 0.0, across_n)
+                    not_equal(across_n, nose_left, across_n)
+                    found = np.flatnonzero((along_n | across_n) & near_n) if count_nonzero(onto_n) else ()
+                    for i in found:
                         plant = scalar.at(int(b["idx"][i]))
-                        sf = plant.surfaces[j]
+                        sf = plant._nose
                         half, index = sf.half, sf.index
-                        if sf.move_to(float(dj[k, j]), float(ej[k, j]), one_step=True):
-                            moved.append((int(i), int(j), half, index))
-                            _surfaces_of(b, int(i), plant, (int(j),), nose=False)
+                        if sf.move_to(float(nose_dn[i]), float(nose_en[i]), one_step=True):
+                            moved.append((int(i), -1, half, index))
+                            _surfaces_of(b, int(i), plant, (), nose=True)
                             moves = True
-            if look_n:
-                # on every row, cheaper than taking the near ones; then only the near ones moved
-                mul(nose_x, cp_sp, nose_pt)                             # x + (nose_x cp - touch_x),
-                sub(nose_pt, nose_shift, nose_pt)                       # y + (nose_x sp - 0)
-                add(s[0:2], nose_pt, nose_pt)
-                np.greater_equal(nose_dn, nose_next, onto_n)
-                np.less(nose_en, 0.0, across)
-                np.not_equal(across, nose_left, across)
-                np.logical_or(onto_n, across, onto_n)
-                found = np.flatnonzero(onto_n & near_n) if np.count_nonzero(onto_n) else ()
-                for i in found:
-                    plant = scalar.at(int(b["idx"][i]))
-                    sf = plant._nose
-                    half, index = sf.half, sf.index
-                    if sf.move_to(float(nose_dn[i]), float(nose_en[i]), one_step=True):
-                        moved.append((int(i), -1, half, index))
-                        _surfaces_of(b, int(i), plant, (), nose=True)
-                        moves = True
-            if moves:
-                paper, burck, is_burck, c1, c2, neg_c2, c3, mstar, lstar = curves()
-    b["ws"] = rows_of(ws)
-    for k, value in zip(("x", "y_m", "psi", "r", "v", "vl"), s):
-        b[k] = value.copy()
-    b["ay"], b["steer"], b["nose_load"] = ay, steer.copy(), nose_load.copy()
+                if moves:
+                    paper, burck = curves()
+                    nxt_near, left_near = nxt[near], left[near]
+        b["ws"] = rows_of(ws)
+        for k, value in zip(("x", "y_m", "r", "psi", "v", "vl"), body):
+            b[k] = value.copy()
+        b["ay"], b["steer"], b["nose_load"] = ay.copy(), steer.copy(), nose_load.copy()
+    return frame
