@@ -128,7 +128,7 @@ def slip_of(speed_mps: np.ndarray, wheel_ground_mps: np.ndarray) -> np.ndarray:
     """Eq. (6) on arrays: (V - R w)/V clamped to [0, 1], 0 at standstill (dynamics.slip_ratio)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         s = (speed_mps - wheel_ground_mps) / speed_mps
-    return np.where(speed_mps > 0.0, np.clip(s, 0.0, 1.0), 0.0)
+    return np.where(speed_mps > 0.0, _clip(s, 0.0, 1.0), 0.0)
 
 
 @dataclass
@@ -416,7 +416,7 @@ def _land_group(scenarios: Sequence[Scenario], members: Sequence[int], key: tupl
                 u = b["sent"][np.arange(u.size), (sample - b["latency"]) % depth]
             b["ref"] = u
             b["last_v"] = v.copy()
-        clipped = np.clip(np.where(b["ref"] > 0.0, b["ref"], 0.0), 0.0, b["act_max"])
+        clipped = _clip(np.where(b["ref"] > 0.0, b["ref"], 0.0), 0.0, b["act_max"])
         b["y"] = b["y"] + b["alpha"] * (clipped - b["y"])
         acc.row(b["idx"], slip, b["y"], t, _braking(b, slice(None), slip))
         stopped, stop_t, stop_x = integrate(b, steps, dt, float(t[0]), scalar, scalar_below)
@@ -500,7 +500,8 @@ def _braking(b: dict[str, Any], rows: Any, slip: np.ndarray) -> Braking:
     ac, ae, wh = (b[k] if whole else _take(b[k], rows) for k in ("ac", "ae", "wh"))
     v = b["v"][rows]
     # the curve of the surface at the CG's distance, as the single channel sees it (efficiency.channel_friction)
-    fr = _take(b["ch_flat"].value, b["ch_base"][rows] + segment_at(b["ch_starts"][rows], b["x"][rows]))
+    at = b["ch_base"][rows] + segment_at(b["ch_starts"][rows], b["x"][rows])
+    fr = _take_kept(b, "ch_flat", b["ch_flat"].value, at) if whole else _take(b["ch_flat"].value, at)
     mu = fr.mu(slip)
     load = dynamics.main_gear_load_n(ac, dynamics.aero_forces(ae, v), mu) / b["n_wheels"][rows]
     r = wh.radius_m
@@ -762,6 +763,20 @@ def _take(section: Any, keep: np.ndarray | slice) -> Any:
     return dataclasses.replace(section, **values)
 
 
+def _take_kept(b: dict[str, Any], name: str, section: Any, at: np.ndarray | slice) -> Any:
+    """_take(section, at), kept in the batch while `at` stays the same (a landing's curve changes only
+    where it crosses onto another surface; compaction drops what is kept): read only."""
+    kept = b.get("kept")
+    if kept is None:
+        kept = b["kept"] = FrameCache({})
+    prev = kept.value.get(name)
+    if prev is not None and (prev[0] == at if isinstance(at, slice) else np.array_equal(prev[0], at)):
+        return prev[1]
+    value = _take(section, at)
+    kept.value[name] = (at if isinstance(at, slice) else at.copy(), value)
+    return value
+
+
 def _pbm_params(scenarios: Sequence[Scenario], period_s: float) -> dict[str, np.ndarray]:
     """PBM's gains per landing, and its lead filter's Tustin coefficients (pbm.LeadFilter)."""
     col = lambda get: np.asarray([float(get(s.controller.pbm)) for s in scenarios])  # noqa: E731
@@ -792,11 +807,11 @@ def _pbm(b: dict[str, Any], v: np.ndarray, ground: np.ndarray, stepped: np.ndarr
     ref = np.where(p["pbm_measured"], v, est)
     e = ref - ground - p["pbm_v_set"]
     bias = np.where(e > 0.0, p["pbm_bias"] + p["pbm_rise"] * e * b["period"][rows], p["pbm_bias"] - p["pbm_bleed"])
-    bias = np.clip(bias, 0.0, p["pbm_metered"])
+    bias = _clip(bias, 0.0, p["pbm_metered"])
     over = e - p["pbm_ex"]
     x = bias + p["pbm_kp"] * e + np.where(over > 0.0, p["pbm_kx"] * over, 0.0)
     y = p["pbm_b0"] * x + p["pbm_b1"] * p["pbm_x"] + p["pbm_a1"] * p["pbm_y"]
-    u = np.clip(p["pbm_metered"] - np.maximum(y, 0.0), 0.0, b["torque_max"][rows])
+    u = _clip(p["pbm_metered"] - np.maximum(y, 0.0), 0.0, b["torque_max"][rows])
     # the estimated reference moves only when PBM estimates it
     for key, new in zip(PBM_STATE, (np.where(p["pbm_measured"], p["pbm_ref"], est), bias, x, y)):
         b[key][rows] = np.where(stepped, new, p[key])
@@ -852,7 +867,7 @@ def _ablf(b: dict[str, Any], v: Any, w: Any, stepped: np.ndarray, rows: slice) -
     reference moving towards the target at most reference_rate_per_s, fed forward; v and w are
     arrays, through `plant_node.dynamics`' functions typed for floats. Its state moves only where
     `stepped`."""
-    ac, ae, wh = (_take(b[k], rows) for k in ("m_ac", "m_ae", "m_wh"))
+    ac, ae, wh = (_take_kept(b, k, b[k], rows) for k in ("m_ac", "m_ae", "m_wh"))
     seg, dist, starts = b["abl_seg"][rows], b["abl_dist"][rows], b["m_starts"][rows]
     at = np.arange(seg.size)
     while True:                     # onto the next surface it knows of (AblfController.step's while)
@@ -860,7 +875,7 @@ def _ablf(b: dict[str, Any], v: Any, w: Any, stepped: np.ndarray, rows: slice) -
         if not onto.any():
             break
         seg = seg + onto
-    model_mu = _take(b["m_flat"].value, b["m_base"][rows] + seg)
+    model_mu = _take_kept(b, "m_flat", b["m_flat"].value, b["m_base"][rows] + seg)
     target = np.where(seg == 0, b["lam_star"][rows], model_mu.lambda_star)     # its model tyre's until then
     b["abl_seg"][rows] = seg
     b["abl_dist"][rows] = np.where(stepped, dist + v * b["period"][rows], dist)
@@ -890,7 +905,7 @@ def _ablf(b: dict[str, Any], v: Any, w: Any, stepped: np.ndarray, rows: slice) -
     # beyond the barrier: release, until the slip is back at the reference
     released = (z >= k_b) | (b["ablf_released"][rows] & (z > 0.0))
     b["ablf_released"][rows] = np.where(stepped, released, b["ablf_released"][rows])
-    return np.where(released, 0.0, np.clip(u, 0.0, b["torque_max"][rows]))
+    return np.where(released, 0.0, _clip(u, 0.0, b["torque_max"][rows]))
 
 
 # The W-wheel state a landing carries in the batch, beyond the one-wheel v, w, x (the body, plant.BodyState).
