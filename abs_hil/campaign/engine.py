@@ -1098,20 +1098,20 @@ def _wheels_stepper(b: dict[str, Any], dt: float) -> Callable[[int, "ScalarPlant
     any_wind, all_wind = bool(windy.any()), bool(windy.all())
     neg_steer_max = -steer_max
     atan2, sqrt, cos, sin, exp = np.arctan2, np.sqrt, np.cos, np.sin, np.exp
-    maximum, copyto, clip, greater = np.maximum, np.copyto, _clip, np.greater
+    maximum, copyto, clip, greater, putmask = np.maximum, np.copyto, _clip, np.greater, np.putmask
     mul, add, sub, div, neg = np.multiply, np.add, np.subtract, np.divide, np.negative
     rows_of = lambda a: np.ascontiguousarray(a.T)  # noqa: E731
     # the frame's constants per wheel row: same-shaped operands take numpy's plain loop (a broadcast
     # one costs about a call more)
     radius, tbt = np.tile(sc.radius_m, (c, 1)), np.empty((c, n))
-    # Per wheel row (the nose the last): W = (limit, side force, yaw moment, brake force, w) and
-    # K = (mu*, -C, 0, mu), so that K times the loads is (mu* N, -C N, -, mu N) in one call
+    # Per wheel row (the nose the last): W = (limit, side force, brake force, w, yaw moment) and
+    # K = (mu*, -C, mu), so that K times the loads is (mu* N, -C N, mu N) in one call
     W = np.empty((5, c + 1, n))
-    W[4, :c] = b["ws"].T
-    ws = W[4, :c]           # in place from here on (the batch's own array is the frame's start, kept)
-    K = np.zeros((4, c + 1, n))
+    W[3, :c] = b["ws"].T
+    ws = W[3, :c]           # in place from here on (the batch's own array is the frame's start, kept)
+    K = np.zeros((3, c + 1, n))
     K[1, :c], K[1, c] = -b["corner"].T, -b["c_nose"]
-    mu = K[3, :c]
+    mu = K[2, :c]
     ab_rows = np.empty((2, c + 1, n))       # (sqrt(1 - util^2), slip angle): the nose's 1, its angle less steer
     ab_rows[0, c] = 1.0
     root, alpha_all = ab_rows[0, :c], ab_rows[1]
@@ -1184,8 +1184,8 @@ def _wheels_stepper(b: dict[str, Any], dt: float) -> Callable[[int, "ScalarPlant
     nlim, nj_brake = np.empty((c + 1, n)), np.empty((c + 2, n))
     nj_raw, main, brake_main = nj_brake[:c], nj_brake[c + 1], nj_brake[c:c + 2]   # (brake, main) rows c, c + 1
     nj_brake = nj_brake[:c + 1]
-    fs_m = W[1:3, :c]                       # each wheel's side force and yaw moment
-    fs, m_term = W[1], W[2, :c]
+    fs_m = W[1:5:3, :c]                     # each wheel's side force and yaw moment
+    fs, m_term = W[1], W[4, :c]
     fn = fs[c]
     m = len(left_j)
     block = left_j == list(range(m)) and right_j == list(range(m, c))
@@ -1215,7 +1215,7 @@ def _wheels_stepper(b: dict[str, Any], dt: float) -> Callable[[int, "ScalarPlant
     lb0, lb1 = lb
     gp0, gp1 = gp
     nj, mstar = loads[:c], K[0, :c]
-    w4, w2, limit, fs_fb, fb_w = W[0:4], W[0:2], W[0], W[1::2, :c], W[3:5, :c]
+    w3, w2, limit, fs_fb, fb_w = W[0:3], W[0:2], W[0], W[1:3, :c], W[2:4, :c]
     un0, un1 = un
     mt0, mt1 = mt
     t2w0, t2w1 = t2w
@@ -1329,19 +1329,19 @@ def _wheels_stepper(b: dict[str, Any], dt: float) -> Callable[[int, "ScalarPlant
                 sub(alpha_n, steer, alpha_n)
                 div(mu, mstar, t1)                                       # lateral.braking_utilisation
                 greater(lam, lstar, past)
-                copyto(t1, 1.0, where=past)
+                putmask(t1, past, 1.0)
                 mul(t1, t1, t1)
                 sub(1.0, t1, t1)
                 maximum(t1, 0.0, out=t1)                                    # 0 where the friction is all taken
                 sqrt(t1, root)
-                mul(K, loads, w4)                                       # mu* N, -C N, -, mu N
+                mul(K, loads, w3)                                       # mu* N, -C N, mu N
                 mul(w2, ab_rows, w2)                                # the limit; lateral.tyre_side_force_n
                 # within +-limit, as the scalar's tests: above it the limit, else no less than -limit (the
                 # nose's too, whose limit could be negative)
                 neg(limit, nlim)
                 greater(fs, limit, over)
                 maximum(fs, nlim, out=fs)
-                copyto(fs, limit, where=over)
+                putmask(fs, over, limit)
                 mul(xy, fs_fb, mt)                                    # x F_y - y F_x, F_x = -mu N:
                 add(mt0, mt1, m_term)                                   # x F_y - y (-fb) is x F_y + y fb
                 # the side force and the yaw moment summed together, gear by gear in the scalar's order
