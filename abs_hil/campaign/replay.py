@@ -40,7 +40,7 @@ def replay(c: Campaign, result: dict, k: int, out_dir: Path, caught: list | None
             run_dir = new_run_dir(f"landing{w['landing']}", mode, out_dir / f"landing{w['landing']}-{mode}")
             summary, code = run_rig(s_mode, run_dir, progress=False,
                                     time_scale=scale if mode == "realtime" else None)
-            tries: list[dict] = []
+            tries: list[dict] = []      # (the replays after this one keep the lower scale: the host is busier)
             while mode == "realtime" and code == ExitStatus.REALTIME_NOT_HELD and len(tries) < RETRIES:
                 assert scale is not None
                 tries.append({"time_scale": scale.value, "reason": summary.get("reason")})
@@ -94,7 +94,8 @@ def _tries(r: dict) -> str:
     if not tried:
         return ""
     scales = " nor ".join(f"{t['time_scale']:g}" for t in tried)
-    return f"; at time scale {r['bus']['time_scale']:g}, real time not held at {scales}"
+    last = r["bus"].get("time_scale")
+    return (f"; at time scale {last:g}" if last is not None else "; then") + f", real time not held at {scales}"
 
 
 def _efficiency(side: dict) -> str:
