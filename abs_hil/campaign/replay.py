@@ -37,20 +37,23 @@ def replay(c: Campaign, result: dict, k: int, out_dir: Path, caught: list | None
             s_mode = from_mapping(scn.as_dict(), [f"clock.mode={mode}"])
             if mode == "realtime" and scale is None:
                 scale = resolve_time_scale(s_mode, out_dir / "calibration")   # one scale for every replay
-            run_dir = new_run_dir(f"landing{w['landing']}", mode, out_dir / f"landing{w['landing']}-{mode}")
-            summary, code = run_rig(s_mode, run_dir, progress=False,
-                                    time_scale=scale if mode == "realtime" else None)
-            tries: list[dict] = []      # (the replays after this one keep the lower scale: the host is busier)
-            while mode == "realtime" and code == ExitStatus.REALTIME_NOT_HELD and len(tries) < RETRIES:
-                assert scale is not None
+            # (a real-time try the host stalled is landed again at half the scale, and the replays
+            # after it keep the lower scale: the host is busier)
+            tries: list[dict] = []
+            while True:
+                suffix = f"-{len(tries) + 1}" if tries else ""
+                run_dir = new_run_dir(f"landing{w['landing']}", mode,
+                                      out_dir / f"landing{w['landing']}-{mode}{suffix}")
+                summary, code = run_rig(s_mode, run_dir, progress=False,
+                                        time_scale=scale if mode == "realtime" else None)
+                if scale is None or mode != "realtime" or code != ExitStatus.REALTIME_NOT_HELD \
+                        or len(tries) == RETRIES:
+                    break
                 tries.append({"time_scale": scale.value, "reason": summary.get("reason")})
                 scale = TimeScale(scale.value / 2, "set", f"time scale {scale.value / 2:g} (half of "
                                   f"{scale.value:g}, where real time was not held)")
                 log.info("replay landing %s: real time not held at %g; again at %g", w["landing"],
                          tries[-1]["time_scale"], scale.value)
-                run_dir = new_run_dir(f"landing{w['landing']}", mode, out_dir / f"landing{w['landing']}-{mode}"
-                                      f"-{len(tries) + 1}")
-                summary, code = run_rig(s_mode, run_dir, progress=False, time_scale=scale)
             dev = {key: (summary[key] - w[key]) / w[key] if summary.get(key) is not None and w[key] else None
                    for key in ("stop_time_s", "stop_distance_m")}
             # A landing the engine did not stop either (exit 1) is compared like any other.
