@@ -2,6 +2,7 @@
 one landing, each detected and annunciated on the bus; and a run killed mid-landing."""
 
 import json
+import math
 import signal
 import subprocess
 import sys
@@ -70,6 +71,21 @@ def ref_timeout_gaps_cycles(log_path, period_s):
     return gaps
 
 
+def late_places(run_dir, node, t0_s, t1_s, period_s):
+    """How many places a late `node` can have moved its frames among the other node's on the bus,
+    over the landing's window [t0_s, t1_s]: its cycles are released half a period from the other's
+    (plant at 0, actuator at 2 x clock.response_offset 0.25), so a frame L periods late passes
+    floor(L + 1/2) of them. From the node's own record of each cycle (<node>_timing.csv)."""
+    def rows(name):
+        with open(run_dir / f"{name}_timing.csv") as f:
+            return [tuple(map(float, line.split(","))) for line in list(f)[1:]]
+    scale = json.loads((run_dir / f"{node}_stats.json").read_text())["time_scale"]
+    origin_s = rows("plant")[0][0]         # the plant's first counted cycle is the landing's t = 0
+    late_s = max((late for release, late, _ in rows(node) if t0_s <= (release - origin_s) * scale <= t1_s),
+                 default=0.0)
+    return math.floor(late_s * scale / period_s + 0.5)
+
+
 def events_between(summary, t0, t1):
     return [e["what"] for e in summary["events"] if t0 <= e["time_s"] <= t1]
 
@@ -92,10 +108,16 @@ def test_every_fault_detected_and_the_aircraft_stops(faulty_run):
     scn = load_scenario(out / "scenario.yaml")
     timeout = scn.e2e.timeout_cycles
     # (Only the kill's episode: a host that stalls one node alone makes episodes of its own.)
-    gaps = ref_timeout_gaps_cycles(out / "bus.log", scn.plant.frame_period_s)
-    kill_gap = next((g for t, g in gaps if t >= killed_at - 0.002), None)
-    # -1/+1: a frame's place within its cycle on the bus; +1: the cycle that notices (measured: 3)
-    assert kill_gap is not None and timeout - 1 <= kill_gap <= timeout + 2, gaps
+    period_s = scn.plant.frame_period_s
+    gaps = ref_timeout_gaps_cycles(out / "bus.log", period_s)
+    kill_at, kill_gap = next(((t, g) for t, g in gaps if t >= killed_at - 0.002), (None, None))
+    assert kill_gap is not None, gaps
+    # -1/+1: a frame's place within its cycle on the bus; +1: the cycle that notices (measured: 3).
+    # A host that made the plant or the actuator late there reorders their frames by as many places
+    # as their own timing says (once a fresh clone counted 6: plant 0.73, actuator 1.09 periods late).
+    window = (kill_at - (timeout + 3) * period_s, kill_at + period_s)
+    slack = sum(late_places(out, node, *window, period_s) for node in ("plant", "actuator"))
+    assert timeout - 1 - slack <= kill_gap <= timeout + 2 + slack, (gaps, slack)
     assert [f[1] for f in s["bus_faults"]] == ["babble", "end babble", "kill controller", "end kill"]
 
 
