@@ -71,19 +71,24 @@ def ref_timeout_gaps_cycles(log_path, period_s):
     return gaps
 
 
-def late_places(run_dir, node, t0_s, t1_s, period_s):
-    """How many places a late `node` can have moved its frames among the other node's on the bus,
-    over the landing's window [t0_s, t1_s]: its cycles are released half a period from the other's
-    (plant at 0, actuator at 2 x clock.response_offset 0.25), so a frame L periods late passes
-    floor(L + 1/2) of them. From the node's own record of each cycle (<node>_timing.csv)."""
-    def rows(name):
-        with open(run_dir / f"{name}_timing.csv") as f:
-            return [tuple(map(float, line.split(","))) for line in list(f)[1:]]
-    scale = json.loads((run_dir / f"{node}_stats.json").read_text())["time_scale"]
-    origin_s = rows("plant")[0][0]         # the plant's first counted cycle is the landing's t = 0
-    late_s = max((late for release, late, _ in rows(node) if t0_s <= (release - origin_s) * scale <= t1_s),
-                 default=0.0)
-    return math.floor(late_s * scale / period_s + 0.5)
+def late_places(run_dir, t0_s, t1_s, period_s, gap_periods):
+    """How many places the plant's and the actuator's frames can have moved among each other's on
+    the bus over the landing's window [t0_s, t1_s], from each node's own record of its cycles
+    (<node>_timing.csv). The actuator's cycles are released `gap_periods` after the plant's
+    (2 x clock.response_offset), so a plant frame L periods late passes floor(L + 1 - gap) actuator
+    frames, and an actuator frame L periods late floor(L + gap) plant frames."""
+    def late_periods(node, origin_s=None):
+        with open(run_dir / f"{node}_timing.csv") as f:
+            rows = [tuple(map(float, line.split(","))) for line in list(f)[1:]]
+        scale = json.loads((run_dir / f"{node}_stats.json").read_text())["time_scale"]
+        origin_s = rows[0][0] if origin_s is None else origin_s   # the plant's first counted cycle: t = 0
+        late_s = max((late for release, late, _ in rows if t0_s <= (release - origin_s) * scale <= t1_s),
+                     default=0.0)
+        return late_s * scale / period_s, origin_s
+
+    plant, origin_s = late_periods("plant")
+    actuator, _ = late_periods("actuator", origin_s)
+    return math.floor(plant + 1 - gap_periods) + math.floor(actuator + gap_periods)
 
 
 def events_between(summary, t0, t1):
@@ -116,7 +121,7 @@ def test_every_fault_detected_and_the_aircraft_stops(faulty_run):
     # A host that made the plant or the actuator late there reorders their frames by as many places
     # as their own timing says (once a fresh clone counted 6: plant 0.73, actuator 1.09 periods late).
     window = (kill_at - (timeout + 3) * period_s, kill_at + period_s)
-    slack = sum(late_places(out, node, *window, period_s) for node in ("plant", "actuator"))
+    slack = late_places(out, *window, period_s, gap_periods=2 * scn.clock.response_offset)
     assert timeout - 1 - slack <= kill_gap <= timeout + 2 + slack, (gaps, slack)
     assert [f[1] for f in s["bus_faults"]] == ["babble", "end babble", "kill controller", "end kill"]
 
